@@ -1,0 +1,26 @@
+# 2D dam break in the geometry of Koshizuka & Oka (1996): a water column L = 0.146 m wide and
+# 2L high at the left end of a tank 4L long.  The paper's physics (quadratic kernel, laminar + SPS,
+# repulsive walls, predictor-corrector, XSPH off).  Compare the surge front with the data:
+#   sphframe run examples/dam_break_2d.yaml && python examples/validate_dam_break.py dam_break_2d.h5
+name: dam_break_2d
+dx: 0.00365            # m  (L/dx = 40)
+sound_speed_coefficient: 20   # c0 = 20 sqrt(g * 0.292 m) = 33.9 m/s
+scene:
+  - type: tank
+    lower: [0.0, 0.0]
+    upper: [0.584, 0.438]
+  - type: fluid_block
+    lower: [0.0, 0.0]
+    upper: [0.146, 0.292]
+kernel: {type: quadratic}
+viscosity: {type: sps}
+boundary: {type: repulsive}
+integrator: {type: predictor_corrector, cfl: 0.2}
+probes:
+  - {type: front, name: front, interval: 0.005, band: [0.0, 0.05]}
+  - {type: energy, interval: 0.01}
+time:
+  end: 0.4             # s  (T = t sqrt(2g/L) = 4.6)
+  output_interval: 0.02
+output:
+  overwrite: true

@@ -1,0 +1,167 @@
+"""Solid boundaries: repulsive walls (Monaghan & Kos 1999 in the form of Rogers & Dalrymple 2008,
+SPHysics' choice in the paper) and dynamic boundary particles (Dalrymple & Knio 2001, Crespo 2007)."""
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from numba import njit
+from pydantic import Field
+
+from sphframe.interfaces import Boundary, PluginConfig
+from sphframe.registry import hookimpl
+
+
+def _segments(points: np.ndarray, closed: bool):
+    pts = np.asarray(points, dtype=float)
+    if closed:
+        pts = np.vstack([pts, pts[:1]])
+    return pts[:-1], pts[1:]
+
+
+def _left_normal(t):
+    """Unit normal on the left of the 2D direction t (the fluid side)."""
+    return np.array([-t[1], t[0]])
+
+
+def polyline_layer(points, spacing, offset=0.0, closed=False):
+    """Particles every ``spacing`` along a 2D polyline, shifted ``offset`` behind it (against the
+    normal).  Vertices are shared by adjacent segments; there the normal is the mean of the two."""
+    a_pts, b_pts = _segments(points, closed)
+    pos, nor = [], []
+    n_seg = len(a_pts)
+    seg_normals = []
+    for a, b in zip(a_pts, b_pts):
+        t = b - a
+        length = float(np.hypot(*t))
+        if length <= 0.0:
+            raise ValueError("polyline has two equal consecutive points")
+        seg_normals.append(_left_normal(t / length))
+    for k, (a, b) in enumerate(zip(a_pts, b_pts)):
+        t = b - a
+        length = float(np.hypot(*t))
+        n = seg_normals[k]
+        m = max(1, int(round(length / spacing)))
+        s = np.arange(m + 1) / m  # includes both ends
+        if k > 0 or closed:
+            s = s[1:]  # the start vertex was placed with the previous segment
+        p = a[None, :] + s[:, None] * t[None, :]
+        nn = np.repeat(n[None, :], len(s), axis=0)
+        # mean normals at shared vertices
+        if len(s) and s[-1] == 1.0 and (k < n_seg - 1 or closed):
+            n_next = seg_normals[(k + 1) % n_seg]
+            v = n + n_next
+            nv = np.hypot(*v)
+            nn[-1] = v / nv if nv > 1e-12 else n
+        pos.append(p - offset * nn)
+        nor.append(nn)
+    pos = np.vstack(pos)
+    nor = np.vstack(nor)
+    return pos, nor
+
+
+class RepulsiveConfig(PluginConfig):
+    type: Literal["repulsive"] = "repulsive"
+    form: Literal["hydrostatic", "sphysics"] = Field(
+        "hydrostatic", description="f = n (1-q)/sqrt(q) P(xi) [A_z eps(z) + A_u eps(u_perp)] with "
+        "A_u = 0.01 c0^2/h (Rogers & Dalrymple 2008).  'sphysics': A_z = A_u, as in SPHysics; "
+        "'hydrostatic': A_z = coefficient g depth / h, which balances the still-water pressure at the "
+        "initial dx/2 gap whatever c0 is (a smaller initial transient for c0 > 10 sqrt(g depth))")
+    coefficient: float | None = Field(None, gt=0.0, description="dimensionless coefficient of A_z: "
+                                      "default 0.4 for 'hydrostatic', 0.01 for 'sphysics' (A_z = 0.01 c0^2/h)")
+    spacing_factor: float = Field(0.5, gt=0.05, le=1.0,
+                                  description="wall-particle spacing as a fraction of dx (dimensionless)")
+    depth_factor: bool = Field(True, description="'sphysics' form: scale the force with depth below the "
+                               "still-water level (Rogers & Dalrymple 2008)")
+    velocity_factor: bool = Field(True, description="add the approach-velocity term of Rogers & Dalrymple (2008)")
+
+
+class Repulsive(Boundary):
+    """Repulsive walls: one layer of wall particles exerting f = n R(psi) P(xi) eps(z, u_perp)."""
+
+    type_name = "repulsive"
+    Config = RepulsiveConfig
+    fluid_like = False
+
+    def discretise(self, points, dx, closed=False):
+        spacing = self.config.spacing_factor * dx
+        pos, nor = polyline_layer(points, spacing, 0.0, closed)
+        return pos, nor, np.full(len(pos), spacing), np.zeros(len(pos))
+
+    def build(self, ctx):
+        c = self.config
+        A_u = 0.01 * ctx.c0**2 / ctx.h
+        if c.form == "sphysics":
+            A_z = (c.coefficient or 0.01) * ctx.c0**2 / ctx.h
+        else:
+            A_z = (c.coefficient or 0.4) * ctx.g * ctx.depth / ctx.h
+        two_h = 2.0 * ctx.h
+        swl = ctx.still_water_level
+        depth = max(ctx.depth, 1e-12)
+        c0 = ctx.c0
+        use_depth = c.depth_factor
+        use_vel = c.velocity_factor
+        pi = math.pi
+
+        @njit(inline="always")
+        def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho):
+            psi = rx * nx + ry * ny + rz * nz
+            if psi <= 0.0 or psi >= two_h:
+                return 0.0, 0.0, 0.0
+            tx = rx - psi * nx
+            ty = ry - psi * ny
+            tz = rz - psi * nz
+            xi = math.sqrt(tx * tx + ty * ty + tz * tz)
+            if xi >= spacing:
+                return 0.0, 0.0, 0.0
+            q = psi / two_h
+            P = 0.5 * (1.0 + math.cos(pi * xi / spacing))
+            eps_z = 1.0
+            if use_depth:
+                zr = z_a - swl
+                if zr >= 0.0:
+                    eps_z = 0.02
+                elif -zr <= depth:
+                    eps_z = -zr / depth + 0.02
+            f = A_z * eps_z
+            if use_vel:
+                un = vx * nx + vy * ny + vz * nz  # < 0 when approaching the wall
+                if un < 0.0:
+                    e = abs(20.0 * un) / c0
+                    f += A_u * (e if e < 1.0 else 1.0)
+            f *= (1.0 - q) / math.sqrt(q) * P
+            return f * nx, f * ny, f * nz
+
+        return wall_force
+
+
+class DynamicConfig(PluginConfig):
+    type: Literal["dynamic"] = "dynamic"
+    layers: int = Field(3, ge=1, le=8, description="number of wall-particle layers (-)")
+
+
+class Dynamic(Boundary):
+    """Dynamic boundary particles: wall particles obey continuity and the equation of state but stay
+    in place (or follow a wavemaker), repelling fluid through their pressure."""
+
+    type_name = "dynamic"
+    Config = DynamicConfig
+    fluid_like = True
+
+    def discretise(self, points, dx, closed=False):
+        pos, nor, depth = [], [], []
+        for k in range(self.config.layers):
+            off = (k + 0.5) * dx
+            p, n = polyline_layer(points, dx, off, closed)
+            pos.append(p)
+            nor.append(n)
+            depth.append(np.full(len(p), off))
+        pos = np.vstack(pos)
+        return pos, np.vstack(nor), np.full(len(pos), dx), np.concatenate(depth)
+
+
+@hookimpl
+def sphframe_register(registry):
+    for cls in (Repulsive, Dynamic):
+        registry.register(cls)

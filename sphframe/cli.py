@@ -1,0 +1,143 @@
+"""Command line: ``sphframe run|validate|plugins|schema|analyse|render``.
+
+Errors in the user's input (experiment, overrides, existing output) print one clear message and exit
+with status 2; a run that blows up prints the diagnostic and exits with status 3 (its output file
+keeps everything written so far).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import textwrap
+
+from .config import ExperimentError, load_experiment
+
+
+def _fmt_time(s: float) -> str:
+    if s != s or s == float("inf"):
+        return "--"
+    s = int(round(s))
+    h, rem = divmod(s, 3600)
+    m, sec = divmod(rem, 60)
+    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
+
+
+def _progress_printer(stream):
+    def show(info):
+        line = (f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | "
+                f"steps {info['steps']} | {info['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s | "
+                f"ETA {_fmt_time(info['eta'])}")
+        stream.write("\r" + line if stream.isatty() else line + "\n")
+        stream.flush()
+
+    return show
+
+
+def cmd_run(args) -> int:
+    from .simulation import Simulation, SimulationError
+
+    exp = load_experiment(args.experiment, args.set)
+    sim = Simulation(exp, overwrite=True if args.overwrite else None, output_path=args.output)
+    s = sim.state
+    print(f"{exp.name}: {s.n} particles ({s.count(0)} fluid), dx = {exp.dx} m, h = {sim.ctx.h:.4g} m, "
+          f"c0 = {sim.ctx.c0:.4g} m/s; {exp.kernel.type} / {exp.viscosity.type} / {exp.boundary.type} / "
+          f"{exp.integrator.type}; output {sim.output_path()}")
+    try:
+        result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
+                         progress_every=args.progress_every)
+    except SimulationError as exc:
+        print(f"\nrun stopped: {exc}\noutput so far kept in {sim.output_path()}", file=sys.stderr)
+        return 3
+    print(f"\ndone: {result.steps} steps to t = {result.time:.4g} s in {result.wall_time:.1f} s wall "
+          f"({s.n * result.steps / max(result.wall_time, 1e-9) / 1e6:.2f} M particle-steps/s); "
+          f"output {result.output}")
+    return 0
+
+
+def cmd_validate(args) -> int:
+    exp = load_experiment(args.experiment, args.set)
+    if args.build:
+        from .simulation import Simulation
+
+        sim = Simulation(exp)
+        print(f"{args.experiment}: valid; {sim.state.n} particles ({sim.state.count(0)} fluid)")
+    else:
+        print(f"{args.experiment}: valid ({exp.name}, dx = {exp.dx} m)")
+    return 0
+
+
+def cmd_plugins(args) -> int:
+    from .registry import get_registry
+
+    reg = get_registry()
+    for info in reg.all():
+        print(f"{info.family:<11} {info.name:<20} {info.source}  ({info.module})")
+        doc = info.cls.describe()
+        if doc:
+            print(textwrap.indent(textwrap.fill(doc, 90), " " * 14))
+        for name, field in info.cls.Config.model_fields.items():
+            if name == "type":
+                continue
+            default = "required" if field.is_required() else f"default {field.get_default(call_default_factory=True)!r}"
+            print(f"{'':14}- {name}: {field.description or ''} [{default}]")
+    if reg.problems:
+        print("\nproblems:")
+        for p in reg.problems:
+            print(f"  {p}")
+    return 0
+
+
+def cmd_schema(args) -> int:
+    from .config import schema
+
+    text = json.dumps(schema(), indent=2)
+    if args.output:
+        with open(args.output, "w") as f:
+            f.write(text + "\n")
+    else:
+        print(text)
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
+    sub = p.add_subparsers(dest="command", required=True)
+    r = sub.add_parser("run", help="run an experiment file")
+    r.add_argument("experiment")
+    r.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                   help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file)")
+    r.add_argument("--output", "-o", default=None, help="output HDF5 file (default from the experiment)")
+    r.add_argument("--overwrite", action="store_true", help="replace an existing output file")
+    r.add_argument("--quiet", "-q", action="store_true", help="no progress display")
+    r.add_argument("--progress-every", type=float, default=2.0, help="seconds between progress lines")
+    r.set_defaults(func=cmd_run)
+    v = sub.add_parser("validate", help="validate an experiment file")
+    v.add_argument("experiment")
+    v.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
+    v.add_argument("--build", action="store_true", help="also build the particles (checks geometry)")
+    v.set_defaults(func=cmd_validate)
+    pl = sub.add_parser("plugins", help="list installed plugins and their settings")
+    pl.set_defaults(func=cmd_plugins)
+    s = sub.add_parser("schema", help="print the JSON schema of experiment files")
+    s.add_argument("--output", "-o", default=None)
+    s.set_defaults(func=cmd_schema)
+    return p
+
+
+def main(argv=None) -> int:
+    from .output import OutputError
+
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (ExperimentError, OutputError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("\ninterrupted; output so far kept", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

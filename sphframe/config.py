@@ -1,0 +1,348 @@
+"""Experiments as data: pydantic models, loading from YAML/TOML, overrides and readable errors.
+
+The experiment model is assembled from the plugin registry: each family's field is a union of the
+installed plugins' config models, discriminated by ``type``.  ``experiment_model()`` returns that
+model (cached per registry); ``load_experiment(path, overrides)`` reads, overrides and validates.
+"""
+from __future__ import annotations
+
+import json
+import math
+import tomllib
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator, PrivateAttr
+
+from .registry import Registry, get_registry
+
+Point = Annotated[list[float], Field(min_length=2, max_length=3, description="coordinates (m)")]
+
+
+class ExperimentError(ValueError):
+    """An experiment is invalid; the message names the field and the fix."""
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ---- scene primitives --------------------------------------------------------------------------
+class FluidBlock(_Model):
+    """A rectangle (box in 3D) of water on a regular lattice of spacing dx, at rest, hydrostatic."""
+
+    type: Literal["fluid_block"] = "fluid_block"
+    lower: Point = Field(description="lower corner (m)")
+    upper: Point = Field(description="upper corner (m)")
+    surface: float | None = Field(None, description="free-surface level for the hydrostatic initial "
+                                  "pressure (m); default the block's top")
+
+    @model_validator(mode="after")
+    def _corners(self):
+        if len(self.lower) != len(self.upper):
+            raise ValueError("lower and upper must have the same number of coordinates")
+        for a, b in zip(self.lower, self.upper):
+            if not b > a:
+                raise ValueError(f"upper {self.upper} must exceed lower {self.lower} on every axis (m)")
+        return self
+
+
+class FluidPolygon(_Model):
+    """Water filling a closed 2D polygon (lattice points inside it, clipped 0.5 dx clear of walls)."""
+
+    type: Literal["fluid_polygon"] = "fluid_polygon"
+    points: list[Point] = Field(min_length=3, description="polygon vertices (m)")
+    surface: float | None = Field(None, description="free-surface level (m); default the polygon's top")
+
+
+class Wall(_Model):
+    """A solid wall along a polyline; the fluid is on the LEFT when walking from point to point."""
+
+    type: Literal["wall"] = "wall"
+    points: list[Point] = Field(min_length=2, description="polyline vertices (m)")
+    closed: bool = Field(False, description="join the last point to the first")
+
+
+class Tank(_Model):
+    """An open-topped rectangular tank: left wall, bottom and right wall of a box."""
+
+    type: Literal["tank"] = "tank"
+    lower: Point = Field(description="inner lower corner (m)")
+    upper: Point = Field(description="inner upper corner: top of the side walls (m)")
+
+    def polyline(self):
+        (x0, y0), (x1, y1) = self.lower[:2], self.upper[:2]
+        return [[x0, y1], [x0, y0], [x1, y0], [x1, y1]]
+
+    @model_validator(mode="after")
+    def _corners(self):
+        if len(self.lower) != 2 or len(self.upper) != 2:
+            raise ValueError("tank is 2D: give lower and upper as [x, y] (m)")
+        if not (self.upper[0] > self.lower[0] and self.upper[1] > self.lower[1]):
+            raise ValueError(f"upper {self.upper} must exceed lower {self.lower} on both axes (m)")
+        return self
+
+
+SceneItem = Annotated[Union[FluidBlock, FluidPolygon, Wall, Tank], Field(discriminator="type")]
+
+
+# ---- run settings --------------------------------------------------------------------------------
+class Domain(_Model):
+    lower: Point = Field(description="lower corner of the computational box (m)")
+    upper: Point = Field(description="upper corner of the computational box (m)")
+
+
+class TimeSettings(_Model):
+    end: float = Field(gt=0.0, description="simulated end time (s)")
+    output_interval: float = Field(0.1, gt=0.0, description="interval between particle snapshots (s)")
+    max_steps: int | None = Field(None, gt=0, description="stop after this many steps (-)")
+
+
+class Stability(_Model):
+    density_min: float = Field(0.8, gt=0.0, lt=1.0, description="lowest allowed rho/rho0 (-)")
+    density_max: float = Field(1.2, gt=1.0, description="highest allowed rho/rho0 (-)")
+    check_every: int = Field(1, ge=1, description="check for blow-up every this many steps (-)")
+
+
+class Relaxation(_Model):
+    """Initial settling by kinetic damping: for t < duration, fluid velocities are multiplied by
+    exp(-dt / time_scale) after every step, so the particles find their equilibrium next to the
+    walls before the free run.  The damped interval is part of the simulated time."""
+
+    duration: float = Field(0.0, ge=0.0, description="length of the damped settling phase (s); 0 = off")
+    time_scale: float | None = Field(None, gt=0.0, description="damping time scale (s); default duration/10")
+
+
+class Output(_Model):
+    path: str | None = Field(None, description="HDF5 output file; default '<name>.h5' next to the "
+                             "experiment file")
+    overwrite: bool = Field(False, description="replace an existing output file")
+    snapshots: bool = Field(True, description="write particle snapshots")
+
+
+_BASE_FIELDS: dict[str, Any] = dict(
+    name=(str, Field(min_length=1, description="experiment name (used for the output file)")),
+    dim=(Literal[2, 3], Field(2, description="spatial dimension (-)")),
+    dx=(float, Field(gt=0.0, description="initial particle spacing (m)")),
+    h_factor=(float, Field(0.92, gt=0.5, lt=2.0,
+                           description="smoothing length h = h_factor * sqrt(dim) * dx (-); SPHysics 0.92")),
+    rho0=(float, Field(1000.0, gt=0.0, description="reference density (kg/m^3)")),
+    gamma=(float, Field(7.0, ge=1.0, description="Tait exponent (-)")),
+    sound_speed_coefficient=(float, Field(10.0, ge=1.0, le=100.0,
+                                          description="c0 = coefficient * sqrt(g * depth) (-); 10-40")),
+    depth=(float | None, Field(None, gt=0.0, description="reference water depth for c0 and the "
+                               "wall force (m); default the deepest water of the scene")),
+    still_water_level=(float | None, Field(None, description="still-water level (m); default the "
+                                           "highest fluid surface")),
+    gravity=(Point, Field([0.0, -9.81], description="gravitational acceleration (m/s^2)")),
+    xsph_epsilon=(float, Field(0.0, ge=0.0, le=1.0,
+                               description="XSPH coefficient (-); 0 as in the paper (0.5 was unstable near walls)")),
+    shepard_every=(int, Field(0, ge=0, description="apply the Shepard density filter every N steps "
+                              "(-); 0 = off, SPHysics uses about 30")),
+    resort_every=(int, Field(20, ge=1, description="re-sort particle memory by cell every N steps (-)")),
+    domain=(Domain | None, Field(None, description="computational box; default the scene's box with margins")),
+    scene=(list[SceneItem], Field(min_length=1, description="geometry primitives")),
+    time=(TimeSettings, Field(description="run length and output interval")),
+    relaxation=(Relaxation, Field(default_factory=Relaxation, description="initial settling phase")),
+    stability=(Stability, Field(default_factory=Stability, description="blow-up detection")),
+    output=(Output, Field(default_factory=Output, description="HDF5 output")),
+)
+
+_DEFAULTS = {"kernel": "quadratic", "viscosity": "sps", "boundary": "repulsive",
+             "integrator": "predictor_corrector"}
+
+
+def _union(models):
+    if len(models) == 1:
+        return models[0]
+    return Annotated[Union[tuple(models)], Field(discriminator="type")]
+
+
+_MODELS: dict[int, type[BaseModel]] = {}
+
+
+def experiment_model(registry: Registry | None = None) -> type[BaseModel]:
+    """The pydantic Experiment model for the installed plugins."""
+    registry = registry or get_registry()
+    key = id(registry), tuple((f, tuple(registry.names(f))) for f in registry.plugins)
+    cached = _MODELS.get(hash(key))
+    if cached is not None:
+        return cached
+    fields = dict(_BASE_FIELDS)
+    for family, default in _DEFAULTS.items():
+        models = registry.config_models(family)
+        if not models:
+            raise ExperimentError(f"no {family} plugin is installed")
+        default_model = registry.get(family, default).Config if default in registry.names(family) else models[0]
+        fields[family] = (_union(models), Field(default_factory=default_model,
+                                                description=f"{family} plugin, chosen by `type:`"))
+    for family, key_name in (("wavemaker", "wavemakers"), ("probe", "probes")):
+        models = registry.config_models(family)
+        item = _union(models) if models else dict
+        fields[key_name] = (list[item], Field(default_factory=list, description=f"{family} plugins"))
+    model = create_model("Experiment", __base__=ExperimentBase, **fields)
+    _MODELS[hash(key)] = model
+    return model
+
+
+class ExperimentBase(_Model):
+    """Cross-field checks shared by every experiment model."""
+
+    _source_path: Path | None = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _consistent(self):
+        dim = self.dim
+        if len(self.gravity) != dim:
+            raise ValueError(f"gravity has {len(self.gravity)} components; dim is {dim}: give {dim}")
+        if dim == 3:
+            raise ValueError("dim: 3 is not available yet in the scene builder (the loops are "
+                             "dimension-generic; scenes are 2D): use dim: 2")
+        for k, item in enumerate(self.scene):
+            pts = getattr(item, "points", None) or [getattr(item, "lower"), getattr(item, "upper")]
+            for p in pts:
+                if len(p) != dim:
+                    raise ValueError(f"scene.{k} ({item.type}) has a point {p} with {len(p)} "
+                                     f"coordinates; dim is {dim}")
+        if not any(item.type in ("fluid_block", "fluid_polygon") for item in self.scene):
+            raise ValueError("scene has no fluid: add a fluid_block or fluid_polygon")
+        # resolution: every fluid primitive must be at least 2 particles thick
+        for k, item in enumerate(self.scene):
+            if item.type == "fluid_block":
+                thin = min(b - a for a, b in zip(item.lower, item.upper))
+                if thin < 2.0 * self.dx:
+                    raise ValueError(f"dx = {self.dx} m is too coarse for scene.{k} (fluid_block "
+                                     f"{thin:g} m thick): use dx <= {thin / 2:g} m")
+        if self.domain is not None:
+            for a, b in zip(self.domain.lower, self.domain.upper):
+                if not b > a:
+                    raise ValueError("domain.upper must exceed domain.lower on every axis")
+        return self
+
+    @property
+    def h(self) -> float:
+        return self.h_factor * math.sqrt(self.dim) * self.dx
+
+
+_UNION_FIELDS = {"kernel", "viscosity", "boundary", "integrator", "wavemakers", "probes", "scene"}
+
+
+def _readable_loc(loc) -> str:
+    """Drop the discriminator tag pydantic inserts after a union field: viscosity.sps.cs -> viscosity.cs
+    (type sps)."""
+    parts, tag = [], None
+    i = 0
+    loc = list(loc)
+    while i < len(loc):
+        parts.append(str(loc[i]))
+        is_union = loc[i] in _UNION_FIELDS or (i > 0 and loc[i - 1] in _UNION_FIELDS and isinstance(loc[i], int))
+        nxt = loc[i + 1] if i + 1 < len(loc) else None
+        if is_union and isinstance(nxt, str) and not (loc[i] in ("wavemakers", "probes", "scene")):
+            tag = nxt
+            i += 1
+        i += 1
+    text = ".".join(parts) or "(top level)"
+    return f"{text} (type {tag})" if tag else text
+
+
+def format_errors(exc: ValidationError, source: str = "experiment") -> str:
+    lines = [f"{source}: {exc.error_count()} invalid field(s):"]
+    for err in exc.errors(include_url=False):
+        loc = _readable_loc(err["loc"])
+        msg = err["msg"]
+        if err["type"] == "missing":
+            msg = "required field is missing: add it"
+        elif err["type"] == "extra_forbidden":
+            msg = "unknown field: remove it or check its spelling (see `sphframe schema`)"
+        elif err["type"] == "union_tag_not_found":
+            msg = "needs a `type:` naming the plugin (see `sphframe plugins`)"
+        elif err["type"] == "union_tag_invalid":
+            ctx = err.get("ctx", {})
+            msg = (f"unknown type {ctx.get('tag')!r}; installed: {ctx.get('expected_tags')} "
+                   f"(see `sphframe plugins`)")
+        lines.append(f"  {loc}: {msg}")
+    return "\n".join(lines)
+
+
+def read_file(path: str | Path) -> dict:
+    path = Path(path)
+    if not path.exists():
+        raise ExperimentError(f"experiment file {path} does not exist")
+    text = path.read_text()
+    try:
+        if path.suffix.lower() == ".toml":
+            data = tomllib.loads(text)
+        elif path.suffix.lower() in (".yaml", ".yml", ".json"):
+            data = yaml.safe_load(text)
+        else:
+            raise ExperimentError(f"{path}: unknown experiment format {path.suffix!r}; use .yaml or .toml")
+    except (yaml.YAMLError, tomllib.TOMLDecodeError) as exc:
+        raise ExperimentError(f"{path}: cannot parse: {exc}") from None
+    if not isinstance(data, dict):
+        raise ExperimentError(f"{path}: the top level must be a mapping of fields")
+    return data
+
+
+def apply_override(data: dict, assignment: str) -> None:
+    """Apply one ``path.to.field=value`` override (value parsed as YAML; list items by index)."""
+    if "=" not in assignment:
+        raise ExperimentError(f"--set {assignment!r}: expected path.to.field=value")
+    path, raw = assignment.split("=", 1)
+    try:
+        value = yaml.safe_load(raw)
+    except yaml.YAMLError as exc:
+        raise ExperimentError(f"--set {path}: cannot parse value {raw!r}: {exc}") from None
+    keys = path.strip().split(".")
+    node: Any = data
+    for i, key in enumerate(keys):
+        last = i == len(keys) - 1
+        if isinstance(node, list):
+            try:
+                idx = int(key)
+                node[idx]
+            except (ValueError, IndexError):
+                raise ExperimentError(f"--set {path}: {'.'.join(keys[:i]) or 'top'} is a list of "
+                                      f"{len(node)} items; {key!r} is not a valid index") from None
+            if last:
+                node[idx] = value
+            else:
+                node = node[idx]
+        elif isinstance(node, dict):
+            if last:
+                node[key] = value
+            else:
+                node = node.setdefault(key, {})
+        else:
+            raise ExperimentError(f"--set {path}: {'.'.join(keys[:i])} is a value, not a section")
+
+
+def validate(data: dict, source: str = "experiment", registry: Registry | None = None):
+    model = experiment_model(registry)
+    for family, default in _DEFAULTS.items():  # a plugin section without `type:` means the default
+        section = data.get(family)
+        if isinstance(section, dict) and "type" not in section:
+            data = {**data, family: {"type": default, **section}}
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise ExperimentError(format_errors(exc, source)) from None
+
+
+def load_experiment(path: str | Path, overrides: list[str] | tuple = (), registry=None):
+    data = read_file(path)
+    for assignment in overrides:
+        apply_override(data, assignment)
+    exp = validate(data, str(path), registry)
+    exp._source_path = Path(path)
+    return exp
+
+
+def make_experiment(registry: Registry | None = None, **fields):
+    """Build an experiment in Python: ``make_experiment(name=..., dx=..., scene=[...], ...)``."""
+    data = json.loads(json.dumps(fields, default=lambda o: o.model_dump() if hasattr(o, "model_dump") else o))
+    return validate(data, "experiment", registry)
+
+
+def schema(registry: Registry | None = None) -> dict:
+    return experiment_model(registry).model_json_schema()

@@ -1,0 +1,339 @@
+"""Composition of the chosen plugins into specialised compiled loops.
+
+``build_physics(kernel, viscosity, boundary, ctx, xsph_eps)`` returns a :class:`Physics` bundle whose
+``rates`` function is one ``@njit(parallel=True)`` gather loop specialised for that combination: the
+kernel's W and grad W, the viscosity's pair term (and, for SPS, its stress from a first velocity-
+gradient pass), the boundary's wall force and XSPH are inlined, constants (h, c0, B, rho0, gravity,
+dimension) are frozen at build time and branches on them vanish at compile time.  Each thread owns
+particle i and only writes i's rates (gather, no scatter races).  Bundles are cached per combination.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from numba import njit, prange
+
+from .context import BuildContext
+from .particles import FLUID
+
+
+@dataclass(frozen=True)
+class Physics:
+    rates: Callable  # see _make_rates
+    eos: Callable  # (rho, press, csound) in place
+    dt_limits: Callable  # (acc, sig, csound, kind) -> (max |a|, min h/(c + sig))
+    shepard: Callable  # density filter, in place
+    n_stress: int
+    ctx: BuildContext
+
+
+def tait(ctx: BuildContext):
+    """Compiled Tait equation of state P = B[(rho/rho0)^gamma - 1] and sound speed c(rho)."""
+    B = ctx.B
+    inv_rho0 = 1.0 / ctx.rho0
+    gamma = ctx.gamma
+    c0 = ctx.c0
+    half_gm1 = 0.5 * (gamma - 1.0)
+    seven = gamma == 7.0
+
+    @njit(inline="always")
+    def pressure(rho):
+        x = rho * inv_rho0
+        if seven:
+            x2 = x * x
+            return B * (x2 * x2 * x2 * x - 1.0)
+        return B * (x**gamma - 1.0)
+
+    @njit(inline="always")
+    def sound(rho):
+        x = rho * inv_rho0
+        if seven:
+            return c0 * x * x * x
+        return c0 * x**half_gm1
+
+    return pressure, sound
+
+
+@njit(inline="always")
+def row_span(cell_start, shape, c, oy, oz):
+    """Index range in ``order`` of the 3-cell row at offset (oy, oz) around cell c (x-1..x+1)."""
+    nx = shape[0]
+    ny = shape[1]
+    cx = c % nx
+    cy = (c // nx) % ny + oy
+    cz = c // (nx * ny) + oz
+    if cy < 0 or cy >= ny or cz < 0 or cz >= shape[2]:
+        return 0, 0
+    row = (cz * ny + cy) * nx
+    return cell_start[row + max(cx - 1, 0)], cell_start[row + min(cx + 1, nx - 1) + 1]
+
+
+def _key(plugin):
+    return (type(plugin), plugin.config)
+
+
+_CACHE: dict = {}
+
+
+def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0) -> Physics:
+    """The compiled loops for this plugin combination, built once per (types, configs, constants)."""
+    key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps))
+    physics = _CACHE.get(key)
+    if physics is None:
+        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps))
+    return physics
+
+
+def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Physics:
+    DIM = ctx.dim
+    THREE = DIM == 3
+    H = ctx.h
+    SUP2 = (kernel.support * ctx.h) ** 2
+    ETA2 = ctx.eta2
+    GX, GY, GZ = ctx.gravity
+    RHO0 = ctx.rho0
+    XSPH = eps > 0.0
+    EPS = eps
+    FLUID_LIKE = boundary.fluid_like
+    SPS = viscosity.needs_velocity_gradient
+    n_stress = viscosity.n_stress(DIM)
+    ZLO, ZHI = (-1, 2) if THREE else (0, 1)
+
+    w, gradf = kernel.build(DIM, ctx.h)
+    visc = viscosity.build(ctx)
+    wall_force = boundary.build(ctx)
+    pressure, sound = tait(ctx)
+    if SPS:
+        stress = viscosity.build_stress(ctx)
+    else:
+        @njit(inline="always")
+        def stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):
+            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+    @njit(parallel=True)
+    def eos(rho, press, csound):
+        for i in prange(rho.shape[0]):
+            press[i] = pressure(rho[i])
+            csound[i] = sound(rho[i])
+
+    @njit(parallel=True)
+    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, tau,
+              order, cell_of, cell_start, shape, acc, drho, xsph, sig, flags):
+        n = rho.shape[0]
+        for i in prange(n):
+            press[i] = pressure(rho[i])
+            csound[i] = sound(rho[i])
+        # ---- pass 1 (SPS only): velocity gradient -> sub-particle stress -----------------------
+        if SPS:
+            for i in prange(n):
+                if kind[i] != FLUID:
+                    for c in range(tau.shape[0]):
+                        tau[c, i] = 0.0
+                    continue
+                xi = pos[0, i]
+                yi = pos[1, i]
+                zi = pos[2, i] if THREE else 0.0
+                ui = vel[0, i]
+                vi = vel[1, i]
+                wi = vel[2, i] if THREE else 0.0
+                g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+                c = cell_of[i]
+                for oz in range(ZLO, ZHI):
+                    for oy in range(-1, 2):
+                        k0, k1 = row_span(cell_start, shape, c, oy, oz)
+                        for k in range(k0, k1):
+                            j = order[k]
+                            if j == i:
+                                continue
+                            if kind[j] != FLUID and not FLUID_LIKE:
+                                continue
+                            rx = xi - pos[0, j]
+                            ry = yi - pos[1, j]
+                            rz = (zi - pos[2, j]) if THREE else 0.0
+                            r2 = rx * rx + ry * ry + rz * rz
+                            if r2 >= SUP2:
+                                continue
+                            F = gradf(math.sqrt(r2)) * mass[j] / rho[j]
+                            gx = F * rx
+                            gy = F * ry
+                            gz = F * rz
+                            du = vel[0, j] - ui
+                            dv = vel[1, j] - vi
+                            dw = (vel[2, j] - wi) if THREE else 0.0
+                            g00 += du * gx
+                            g01 += du * gy
+                            g10 += dv * gx
+                            g11 += dv * gy
+                            if THREE:
+                                g02 += du * gz
+                                g12 += dv * gz
+                                g20 += dw * gx
+                                g21 += dw * gy
+                                g22 += dw * gz
+                t = stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho[i])
+                if THREE:
+                    for c2 in range(6):
+                        tau[c2, i] = t[c2]
+                else:
+                    tau[0, i] = t[0]
+                    tau[1, i] = t[1]
+                    tau[2, i] = t[3]
+        # ---- pass 2: continuity, momentum, XSPH, time-step data, wall crossings -----------------
+        for i in prange(n):
+            ki = kind[i]
+            is_fluid = ki == FLUID
+            ax = 0.0
+            ay = 0.0
+            az = 0.0
+            dr = 0.0
+            sx = 0.0
+            sy = 0.0
+            sz = 0.0
+            smax = 0.0
+            flag = 0
+            if is_fluid or FLUID_LIKE:
+                xi = pos[0, i]
+                yi = pos[1, i]
+                zi = pos[2, i] if THREE else 0.0
+                ui = vel[0, i]
+                vi = vel[1, i]
+                wi = vel[2, i] if THREE else 0.0
+                rhoi = rho[i]
+                ci = csound[i]
+                pa = press[i] / (rhoi * rhoi)
+                p_rho = press[i] / rhoi
+                zvert = pos[DIM - 1, i]
+                c = cell_of[i]
+                for oz in range(ZLO, ZHI):
+                    for oy in range(-1, 2):
+                        k0, k1 = row_span(cell_start, shape, c, oy, oz)
+                        for k in range(k0, k1):
+                            j = order[k]
+                            if j == i:
+                                continue
+                            kj = kind[j]
+                            if not is_fluid and kj != FLUID:
+                                continue  # wall-wall pairs do nothing
+                            rx = xi - pos[0, j]
+                            ry = yi - pos[1, j]
+                            rz = (zi - pos[2, j]) if THREE else 0.0
+                            r2 = rx * rx + ry * ry + rz * rz
+                            if r2 >= SUP2:
+                                continue
+                            vx = ui - vel[0, j]
+                            vy = vi - vel[1, j]
+                            vz = (wi - vel[2, j]) if THREE else 0.0
+                            if kj != FLUID:
+                                # fluid i next to a wall particle j: crossing check, then the force
+                                nxj = normal[0, j]
+                                nyj = normal[1, j]
+                                nzj = normal[2, j] if THREE else 0.0
+                                psi = rx * nxj + ry * nyj + rz * nzj
+                                if psi < depth[j]:
+                                    tx = rx - psi * nxj
+                                    ty = ry - psi * nyj
+                                    tz = rz - psi * nzj
+                                    if tx * tx + ty * ty + tz * tz < 0.25 * spacing[j] * spacing[j]:
+                                        flag = j + 1
+                                if not FLUID_LIKE:
+                                    fx, fy, fz = wall_force(rx, ry, rz, nxj, nyj, nzj, spacing[j],
+                                                            vx, vy, vz, zvert, p_rho)
+                                    ax += fx
+                                    ay += fy
+                                    az += fz
+                                    continue
+                            r = math.sqrt(r2)
+                            F = gradf(r)
+                            gx = F * rx
+                            gy = F * ry
+                            gz = F * rz
+                            mb = mass[j]
+                            rhoj = rho[j]
+                            dr += mb * (vx * gx + vy * gy + vz * gz)
+                            if is_fluid:
+                                pt = mb * (pa + press[j] / (rhoj * rhoj))
+                                fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
+                                                  ci, csound[j], mb, gx, gy, gz, tau)
+                                ax += fx - pt * gx
+                                ay += fy - pt * gy
+                                az += fz - pt * gz
+                                mu = H * abs(vx * rx + vy * ry + vz * rz) / (r2 + ETA2)
+                                if mu > smax:
+                                    smax = mu
+                                if XSPH and kj == FLUID:
+                                    fw = mb * w(r) / (0.5 * (rhoi + rhoj))
+                                    sx -= fw * vx
+                                    sy -= fw * vy
+                                    sz -= fw * vz
+            if is_fluid:
+                acc[0, i] = ax + GX
+                acc[1, i] = ay + GY
+                if THREE:
+                    acc[2, i] = az + GZ
+                if XSPH:
+                    xsph[0, i] = EPS * sx
+                    xsph[1, i] = EPS * sy
+                    if THREE:
+                        xsph[2, i] = EPS * sz
+            else:
+                for d in range(DIM):
+                    acc[d, i] = 0.0
+                    if XSPH:
+                        xsph[d, i] = 0.0
+            drho[i] = dr if (is_fluid or FLUID_LIKE) else 0.0
+            sig[i] = smax
+            flags[i] = flag
+
+    @njit(parallel=True)
+    def shepard(pos, rho, mass, kind, order, cell_of, cell_start, shape, out):
+        """Shepard density filter rho_a = sum m_b W_ab / sum (m_b/rho_b) W_ab (self included) over
+        fluid (and, for dynamic boundaries, wall) particles; fluid particles only are updated."""
+        n = rho.shape[0]
+        w0 = w(0.0)
+        for i in prange(n):
+            if kind[i] != FLUID:
+                out[i] = rho[i]
+                continue
+            xi = pos[0, i]
+            yi = pos[1, i]
+            zi = pos[2, i] if THREE else 0.0
+            num = mass[i] * w0
+            den = mass[i] / rho[i] * w0
+            c = cell_of[i]
+            for oz in range(ZLO, ZHI):
+                for oy in range(-1, 2):
+                    k0, k1 = row_span(cell_start, shape, c, oy, oz)
+                    for k in range(k0, k1):
+                        j = order[k]
+                        if j == i or (kind[j] != FLUID and not FLUID_LIKE):
+                            continue
+                        rx = xi - pos[0, j]
+                        ry = yi - pos[1, j]
+                        rz = (zi - pos[2, j]) if THREE else 0.0
+                        r2 = rx * rx + ry * ry + rz * rz
+                        if r2 >= SUP2:
+                            continue
+                        wij = mass[j] * w(math.sqrt(r2))
+                        num += wij
+                        den += wij / rho[j]
+            out[i] = num / den
+        for i in prange(n):
+            rho[i] = out[i]
+
+    @njit(parallel=True)
+    def dt_limits(acc, sig, csound, kind):
+        amax = 0.0
+        cv = np.inf
+        for i in prange(kind.shape[0]):
+            if kind[i] == FLUID:
+                a2 = 0.0
+                for d in range(DIM):
+                    a2 += acc[d, i] * acc[d, i]
+                amax = max(amax, a2)
+                cv = min(cv, H / (csound[i] + sig[i]))
+        return math.sqrt(amax), cv
+
+    return Physics(rates=rates, eos=eos, dt_limits=dt_limits, shepard=shepard, n_stress=n_stress, ctx=ctx)

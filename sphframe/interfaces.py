@@ -1,0 +1,230 @@
+"""The six plugin families of sphframe.
+
+A plugin is a class deriving from one of the abstract interfaces below.  It names itself with
+``type_name`` (unique inside its family), carries a pydantic ``Config`` model whose ``type`` field is
+``Literal[type_name]`` (so experiments choose it with ``type: <name>``), and contributes numba-compiled
+pieces that the engine composes into one specialised loop.  Plugins are *not* called per particle
+or per pair from Python: their ``build*`` methods run once, at set-up, and return ``@njit`` functions
+whose constants are frozen from the configuration.
+
+Contracts of the compiled pieces (all arguments float64 unless said; 2D code passes z components = 0):
+
+* Kernel: ``w(r)`` and ``grad_factor(r)`` with ``grad W_ab = grad_factor(r) * r_ab`` (r > 0).
+* Viscosity: ``pair(a, b, rx, ry, rz, vx, vy, vz, r2, rho_a, rho_b, c_a, c_b, m_b, gx, gy, gz, tau)``
+  returns the acceleration (ax, ay, az) of particle a due to b, where r = r_a - r_b, v = v_a - v_b,
+  (gx, gy, gz) = grad_a W_ab and ``tau`` is the (n_stress, N) stress array filled by ``stress``.
+  ``stress(grad, rho) -> tuple`` (only when ``needs_velocity_gradient``) turns the velocity gradient
+  (dim*dim entries, row-major d v_i / d x_j) into the stress components stored in ``tau``.
+* Boundary: ``wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho_a)`` returns the
+  acceleration (ax, ay, az) of a fluid particle a at r_a = r_wall + r (vertical coordinate z_a, pressure
+  over density p_a/rho_a) from a wall particle with normal n (into the fluid) and spacing ``spacing``,
+  v = v_a - v_wall; only used when ``fluid_like`` is False.
+* Wavemaker: ``kinematics(t, x0, y0, z0) -> (x, y, z, u, v, w, nx, ny, nz)``: position, velocity
+  and wall normal at time t of the paddle particle whose rest position is (x0, y0, z0).
+* Integrator and Probe: plain Python objects that orchestrate compiled calls; see their docstrings.
+"""
+from __future__ import annotations
+
+import abc
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .context import BuildContext
+    from .simulation import Simulation
+
+
+class PluginConfig(BaseModel):
+    """Base of every plugin's configuration model.  Subclasses add ``type: Literal[...]``."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Plugin(abc.ABC):
+    """Common base: a family name, a type name and a validated config."""
+
+    family: ClassVar[str] = ""
+    type_name: ClassVar[str] = ""
+    Config: ClassVar[type[PluginConfig]] = PluginConfig
+
+    def __init__(self, config: PluginConfig | None = None):
+        if config is None:
+            config = self.Config(type=self.type_name)
+        self.config = config
+
+    @classmethod
+    def describe(cls) -> str:
+        doc = (cls.__doc__ or "").strip().splitlines()
+        return doc[0] if doc else ""
+
+
+# --------------------------------------------------------------------------------------------------
+class Kernel(Plugin):
+    """Smoothing kernel W(r, h) = sigma_d / h^d * f(q), q = r/h, compact support ``support * h``."""
+
+    family = "kernel"
+    support: ClassVar[float] = 2.0
+
+    @abc.abstractmethod
+    def sigma(self, dim: int) -> float:
+        """Normalisation constant sigma_d so that the kernel integrates to one in ``dim`` dimensions."""
+
+    @abc.abstractmethod
+    def shape_functions(self):
+        """Return two ``@njit`` functions ``(f(q), df_dq(q))`` of the dimensionless shape."""
+
+    def build(self, dim: int, h: float):
+        """Compile ``(w(r), grad_factor(r))`` with h, sigma and the support frozen in."""
+        from numba import njit
+
+        f, df = self.shape_functions()
+        norm = self.sigma(dim) / h**dim
+        inv_h = 1.0 / h
+        qmax = float(self.support)
+
+        @njit(inline="always")
+        def w(r):
+            q = r * inv_h
+            if q >= qmax:
+                return 0.0
+            return norm * f(q)
+
+        @njit(inline="always")
+        def grad_factor(r):
+            q = r * inv_h
+            if q >= qmax or r <= 0.0:
+                return 0.0
+            return norm * inv_h * df(q) / r
+
+        return w, grad_factor
+
+
+# --------------------------------------------------------------------------------------------------
+class Viscosity(Plugin):
+    """Dissipative term of the momentum equation."""
+
+    family = "viscosity"
+    needs_velocity_gradient: ClassVar[bool] = False
+
+    def n_stress(self, dim: int) -> int:
+        """Number of stress components stored per particle (0 if no per-particle stress)."""
+        return dim * (dim + 1) // 2 if self.needs_velocity_gradient else 0
+
+    @abc.abstractmethod
+    def build(self, ctx: "BuildContext"):
+        """Return the compiled ``pair`` function (see the module docstring)."""
+
+    def build_stress(self, ctx: "BuildContext"):
+        """Return the compiled ``stress(grad, rho)`` function; only for velocity-gradient models."""
+        raise NotImplementedError
+
+    def viscous_dt(self, ctx: "BuildContext") -> float:
+        """An extra time-step limit (s) from this model, or ``inf``."""
+        return float("inf")
+
+
+# --------------------------------------------------------------------------------------------------
+class Boundary(Plugin):
+    """Solid walls: how they are discretised into particles and how they act on the fluid."""
+
+    family = "boundary"
+    #: wall particles behave as fluid particles held in place (density evolves, pressure acts).
+    fluid_like: ClassVar[bool] = False
+
+    @abc.abstractmethod
+    def discretise(self, points: np.ndarray, dx: float, closed: bool = False):
+        """Place wall particles along the polyline ``points`` (n, dim) (fluid on the left of each
+        segment, walking from one point to the next).
+
+        Returns ``(positions (m, dim), normals (m, dim), spacing (m,), depth (m,))`` where the normals
+        point into the fluid and ``depth`` is each particle's distance behind the wall line (m).
+        """
+
+    def build(self, ctx: "BuildContext"):
+        """Return the compiled ``wall_force`` (only needed when ``fluid_like`` is False)."""
+        from numba import njit
+
+        @njit(inline="always")
+        def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho):
+            return 0.0, 0.0, 0.0
+
+        return wall_force
+
+
+# --------------------------------------------------------------------------------------------------
+class Wavemaker(Plugin):
+    """A moving paddle made of boundary particles with prescribed kinematics."""
+
+    family = "wavemaker"
+
+    @abc.abstractmethod
+    def rest_polyline(self, ctx: "BuildContext") -> np.ndarray:
+        """The paddle's face at rest, as a polyline (n, dim) with the fluid on its left."""
+
+    @abc.abstractmethod
+    def build(self, ctx: "BuildContext"):
+        """Return the compiled ``kinematics(t, x0, y0, z0)`` function (see the module docstring)."""
+
+    def summary(self, ctx: "BuildContext") -> dict[str, Any]:
+        """Derived quantities (stroke, wave number, ...) written to the output file's metadata."""
+        return {}
+
+
+# --------------------------------------------------------------------------------------------------
+class Integrator(Plugin):
+    """Advances the state by one (variable) time step.
+
+    ``setup(sim)`` allocates the buffers it needs once; ``step(sim) -> dt`` advances ``sim.state`` by
+    one step from ``sim.time`` and returns the step used.  It calls the compiled pieces the
+    simulation offers: ``sim.compute_rates()``, ``sim.move_walls(t)`` and its own update kernels.
+    """
+
+    family = "integrator"
+    evaluations_per_step: ClassVar[int] = 2
+
+    @abc.abstractmethod
+    def setup(self, sim: "Simulation") -> None: ...
+
+    @abc.abstractmethod
+    def step(self, sim: "Simulation") -> float: ...
+
+
+# --------------------------------------------------------------------------------------------------
+class Probe(Plugin):
+    """Samples the state every ``interval`` seconds of simulated time and stores time series.
+
+    ``columns`` names the recorded quantities; ``sample(sim)`` returns one row (a sequence of floats
+    of the same length); ``setup(sim)`` runs once before the first sample.  Subclass it in user code
+    and pass an instance to :class:`sphframe.Simulation` (``probes=[...]``) to record anything.
+    """
+
+    family = "probe"
+
+    def __init__(self, config: PluginConfig | None = None):
+        super().__init__(config)
+        self.name = getattr(self.config, "name", None) or self.type_name
+        self.interval = float(getattr(self.config, "interval", 0.01))
+
+    def columns(self) -> list[str]:
+        return ["value"]
+
+    def setup(self, sim: "Simulation") -> None:
+        """Called once, after the particles exist and before the first sample."""
+
+    @abc.abstractmethod
+    def sample(self, sim: "Simulation"): ...
+
+    def units(self) -> list[str]:
+        return [""] * len(self.columns())
+
+
+FAMILIES: dict[str, type[Plugin]] = {
+    "kernel": Kernel,
+    "viscosity": Viscosity,
+    "boundary": Boundary,
+    "wavemaker": Wavemaker,
+    "integrator": Integrator,
+    "probe": Probe,
+}

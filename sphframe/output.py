@@ -1,0 +1,151 @@
+"""One HDF5 file per run (layout in docs/output.md).
+
+/                      attrs: sphframe_version, plugins (JSON), experiment (JSON), created,
+                              status ('running' | 'completed' | 'failed'), message, steps, time,
+                              wall_time, dim, dx, h, c0, rho0
+/particles             datasets: pid, kind, mass (static, in pid order)
+/snapshots/<NNNNNN>    attrs: time (s), step; datasets pos (dim, N), vel (dim, N), rho, pressure
+                       (particles in pid order)
+/probes/<name>         dataset 'data' (n_samples, 1 + n_columns): time then the columns;
+                       attrs columns, units, probe type and config (JSON)
+/meta/<key>            attrs: derived quantities reported by plugins (e.g. wavemaker strokes)
+
+The file is flushed after every snapshot, so a run that stops (blow-up, Ctrl-C) keeps all that
+was written.
+"""
+from __future__ import annotations
+
+import datetime as _dt
+import json
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+
+class OutputError(RuntimeError):
+    pass
+
+
+def versions(registry) -> dict:
+    from importlib import metadata
+
+    from . import __version__
+
+    out = {"sphframe": __version__}
+    for info in registry.all():
+        out[f"{info.family}:{info.name}"] = info.source
+    try:
+        out["numba"] = metadata.version("numba")
+        out["numpy"] = metadata.version("numpy")
+    except metadata.PackageNotFoundError:  # pragma: no cover
+        pass
+    return out
+
+
+class OutputWriter:
+    def __init__(self, path: str | Path, overwrite: bool = False):
+        self.path = Path(path)
+        if self.path.exists() and not overwrite:
+            raise OutputError(
+                f"output file {self.path} already exists: set output.overwrite: true "
+                f"(or --overwrite / --set output.path=NEW.h5) to replace it")
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.f = h5py.File(self.path, "w")
+        self.f.attrs["status"] = "running"
+        self.f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
+        self._probes: dict[str, h5py.Dataset] = {}
+        self._buffers: dict[str, list] = {}
+        self.n_snapshots = 0
+
+    # ---- metadata --------------------------------------------------------------------------------
+    def write_header(self, experiment_json: str, version_info: dict, attrs: dict, static: dict):
+        f = self.f
+        f.attrs["experiment"] = experiment_json
+        f.attrs["plugins"] = json.dumps(version_info)
+        f.attrs["sphframe_version"] = version_info.get("sphframe", "")
+        for k, v in attrs.items():
+            f.attrs[k] = v
+        g = f.create_group("particles")
+        for k, v in static.items():
+            g.create_dataset(k, data=v)
+        f.create_group("snapshots")
+        f.create_group("probes")
+        f.create_group("meta")
+        f.flush()
+
+    def write_meta(self, key: str, values: dict):
+        g = self.f["meta"].require_group(key)
+        for k, v in values.items():
+            g.attrs[k] = v
+
+    # ---- data ------------------------------------------------------------------------------------
+    def snapshot(self, step: int, time: float, fields: dict):
+        g = self.f["snapshots"].create_group(f"{self.n_snapshots:06d}")
+        g.attrs["time"] = time
+        g.attrs["step"] = step
+        for k, v in fields.items():
+            g.create_dataset(k, data=v)
+        self.n_snapshots += 1
+        self.flush_probes()
+        self.f.flush()
+
+    def add_probe(self, probe):
+        cols = list(probe.columns())
+        ds = self.f["probes"].create_dataset(probe.name, shape=(0, 1 + len(cols)),
+                                             maxshape=(None, 1 + len(cols)), dtype="f8",
+                                             chunks=(256, 1 + len(cols)))
+        ds.attrs["columns"] = json.dumps(["time"] + cols)
+        ds.attrs["units"] = json.dumps(["s"] + list(probe.units()))
+        ds.attrs["type"] = probe.type_name
+        ds.attrs["config"] = probe.config.model_dump_json()
+        self._probes[probe.name] = ds
+        self._buffers[probe.name] = []
+
+    def probe_row(self, name: str, time: float, row):
+        self._buffers[name].append((time, *row))
+        if len(self._buffers[name]) >= 256:
+            self._flush_probe(name)
+
+    def _flush_probe(self, name):
+        rows = self._buffers[name]
+        if not rows:
+            return
+        ds = self._probes[name]
+        n = ds.shape[0]
+        ds.resize(n + len(rows), axis=0)
+        ds[n:] = np.asarray(rows, float)
+        rows.clear()
+
+    def flush_probes(self):
+        for name in self._probes:
+            self._flush_probe(name)
+
+    def close(self, status: str, message: str = "", **attrs):
+        if self.f is None:
+            return
+        self.flush_probes()
+        self.f.attrs["status"] = status
+        self.f.attrs["message"] = message
+        for k, v in attrs.items():
+            self.f.attrs[k] = v
+        self.f.close()
+        self.f = None
+
+
+def read_probe(path, name):
+    """(columns, data) of one probe's time series from a run file."""
+    with h5py.File(path, "r") as f:
+        ds = f["probes"][name]
+        return json.loads(ds.attrs["columns"]), ds[...]
+
+
+def read_snapshots(path):
+    """Iterate (time, dict of arrays) over the snapshots of a run file."""
+    with h5py.File(path, "r") as f:
+        kind = f["particles/kind"][...]
+        for key in sorted(f["snapshots"]):
+            g = f["snapshots"][key]
+            data = {k: g[k][...] for k in g}
+            data["kind"] = kind
+            yield float(g.attrs["time"]), data

@@ -1,0 +1,195 @@
+"""Scene building: geometry primitives -> particles (fluid lattice, wall and paddle particles).
+
+Fluid is placed on a regular lattice of spacing dx, at rest, with the hydrostatic density that matches
+the Tait equation.  Walls are polylines discretised by the chosen boundary plugin (one layer for
+repulsive walls, several for dynamic boundaries).  Fluid particles must stay at least ~dx/2 clear of
+every wall and on its wet side: a fluid block that crosses a wall is an error; a fluid polygon is
+clipped to the wet side automatically (that is how flumes with sloping beds are filled).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .config import ExperimentError
+from .particles import FLUID, PADDLE, WALL, ParticleArrays
+
+CLEARANCE = 0.45  # fluid particles must be at least CLEARANCE*dx from a wall face
+
+
+def lattice_block(lower, upper, dx):
+    axes = []
+    for a, b in zip(lower, upper):
+        n = int(math.floor((b - a) / dx + 1e-9))
+        axes.append(a + (np.arange(n) + 0.5) * dx)
+    grids = np.meshgrid(*axes, indexing="ij")
+    return np.vstack([g.ravel() for g in grids])
+
+
+def points_in_polygon(px, py, poly):
+    """Even-odd rule, vectorised over points."""
+    poly = np.asarray(poly, float)
+    inside = np.zeros(px.shape, bool)
+    xj, yj = poly[-1]
+    for xi, yi in poly:
+        cond = (yi > py) != (yj > py)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xint = (xj - xi) * (py - yi) / (yj - yi) + xi
+        inside ^= cond & (px < xint)
+        xj, yj = xi, yi
+    return inside
+
+
+def segment_distance(px, py, a, b):
+    """Distance of points to the segment ab and the signed side (+ left / wet side)."""
+    t = np.asarray(b, float) - np.asarray(a, float)
+    L2 = float(t @ t)
+    s = np.clip(((px - a[0]) * t[0] + (py - a[1]) * t[1]) / L2, 0.0, 1.0)
+    cx = a[0] + s * t[0] - px
+    cy = a[1] + s * t[1] - py
+    dist = np.hypot(cx, cy)
+    side = t[0] * (py - a[1]) - t[1] * (px - a[0])  # cross product > 0: left of the segment
+    return dist, side
+
+
+def wall_polylines(exp):
+    """(scene index, points (n, 2), closed) for every wall-like primitive."""
+    out = []
+    for k, item in enumerate(exp.scene):
+        if item.type == "wall":
+            out.append((k, np.asarray(item.points, float), item.closed))
+        elif item.type == "tank":
+            out.append((k, np.asarray(item.polyline(), float), False))
+    return out
+
+
+def _closest_wall(px, py, polylines):
+    """Per point: distance to the nearest wall segment, the side of that segment, its scene index."""
+    best = np.full(px.shape, np.inf)
+    side = np.ones(px.shape)
+    owner = np.full(px.shape, -1)
+    for k, pts, closed in polylines:
+        segs = list(zip(pts[:-1], pts[1:])) + ([(pts[-1], pts[0])] if closed else [])
+        for a, b in segs:
+            d, s = segment_distance(px, py, a, b)
+            better = d < best - 1e-12
+            # at a shared vertex both segments are equally close: keep the one whose side is clearer
+            tie = np.abs(d - best) <= 1e-12
+            best = np.where(better, d, best)
+            side = np.where(better, s, np.where(tie, np.maximum(side, s), side))
+            owner = np.where(better, k, owner)
+    return best, side, owner
+
+
+def fluid_particles(exp, polylines, dx):
+    blocks = []
+    surfaces = []
+    for k, item in enumerate(exp.scene):
+        if item.type == "fluid_block":
+            p = lattice_block(item.lower, item.upper, dx)
+            surf = item.surface if item.surface is not None else item.upper[-1]
+            clip = False
+        elif item.type == "fluid_polygon":
+            poly = np.asarray(item.points, float)
+            p = lattice_block(poly.min(axis=0), poly.max(axis=0), dx)
+            p = p[:, points_in_polygon(p[0], p[1], poly)]
+            surf = item.surface if item.surface is not None else float(poly[:, 1].max())
+            clip = True
+        else:
+            continue
+        if p.shape[1] == 0:
+            raise ExperimentError(f"scene.{k} ({item.type}) holds no particle at dx = {dx} m: "
+                                  f"enlarge it or use a smaller dx")
+        if polylines:
+            dist, side, owner = _closest_wall(p[0], p[1], polylines)
+            bad = (dist < CLEARANCE * dx) | (side < 0)
+            if clip:
+                p = p[:, ~bad]
+            elif bad.any():
+                i = int(np.argmax(bad))
+                w = int(owner[i])
+                where = "on the dry side of" if side[i] < 0 else f"{dist[i]:.3g} m (< {CLEARANCE} dx) from"
+                raise ExperimentError(
+                    f"scene.{k} (fluid_block) overlaps scene.{w} ({exp.scene[w].type}): the particle at "
+                    f"({p[0, i]:.4g}, {p[1, i]:.4g}) m is {where} the wall. Keep fluid blocks inside the "
+                    f"walls (the block edge may coincide with the wall: particles sit dx/2 inside)")
+        blocks.append(p)
+        surfaces.append(np.full(p.shape[1], surf))
+    return np.hstack(blocks), np.concatenate(surfaces)
+
+
+def hydrostatic_density(rho0, B, gamma, g, head):
+    """rho from P = rho0 g head through the inverse Tait equation (head >= 0, m)."""
+    p = rho0 * g * np.maximum(head, 0.0)
+    return rho0 * (1.0 + p / B) ** (1.0 / gamma)
+
+
+def build_particles(exp, boundary, wavemakers, ctx):
+    """All particles of the scene, fluid first, then walls, then paddles."""
+    dim, dx = exp.dim, exp.dx
+    polylines = wall_polylines(exp)
+    paddle_lines = [(wm, np.asarray(wm.rest_polyline(ctx), float)) for wm in wavemakers]
+    fluid_pos, surf = fluid_particles(exp, polylines + [(-1, pl, False) for _, pl in paddle_lines], dx)
+    nf = fluid_pos.shape[1]
+    parts = []
+    fl = ParticleArrays.empty(dim, nf)
+    fl.pos[:] = fluid_pos
+    fl.pos0[:] = fluid_pos
+    fl.rho[:] = hydrostatic_density(ctx.rho0, ctx.B, ctx.gamma, ctx.g, surf - fluid_pos[-1])
+    fl.mass[:] = fl.rho * dx**dim
+    fl.kind[:] = FLUID
+    parts.append(fl)
+
+    def walls(points, closed, kind, group):
+        pos, nor, spacing, depth = boundary.discretise(points, dx, closed)
+        w = ParticleArrays.empty(dim, len(pos))
+        w.pos[:] = pos.T
+        w.pos0[:] = pos.T
+        w.normal[:] = nor.T
+        w.spacing[:] = spacing
+        w.depth[:] = depth
+        w.kind[:] = kind
+        w.group[:] = group
+        w.rho[:] = ctx.rho0
+        w.mass[:] = ctx.rho0 * dx**dim
+        return w
+
+    for _, pts, closed in polylines:
+        parts.append(walls(pts, closed, WALL, 0))
+    for g, (_, pts) in enumerate(paddle_lines):
+        parts.append(walls(pts, False, PADDLE, g + 1))
+    particles = ParticleArrays.concatenate(parts)
+    if boundary.fluid_like:
+        _wall_densities(particles, ctx, surf)
+    return particles
+
+
+def _wall_densities(p, ctx, surf):
+    """Dynamic boundaries start with the hydrostatic density of the water next to them."""
+    fluid = p.kind == FLUID
+    fz = p.pos[-1, fluid]
+    walls = np.flatnonzero(~fluid)
+    reach = ctx.support
+    level = surf  # free-surface level of each fluid particle
+    fx = p.pos[0, fluid]
+    order = np.argsort(fx)
+    fx_sorted = fx[order]
+    for w in walls:
+        x, z = p.pos[0, w], p.pos[-1, w]
+        lo, hi = np.searchsorted(fx_sorted, [x - reach, x + reach])
+        idx = order[lo:hi]
+        if idx.size == 0:
+            continue
+        near = np.hypot(fx[idx] - x, fz[idx] - z) < reach
+        if near.any():
+            head = float(np.max(level[idx][near])) - z
+            p.rho[w] = hydrostatic_density(ctx.rho0, ctx.B, ctx.gamma, ctx.g, np.array([head]))[0]
+
+
+def default_domain(exp, particles, support):
+    lo = particles.pos.min(axis=1) - 2.0 * support
+    hi = particles.pos.max(axis=1) + 2.0 * support
+    height = hi[-1] - lo[-1]
+    hi[-1] += 0.5 * height  # head room for splashes
+    return lo, hi

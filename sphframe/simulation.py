@@ -1,0 +1,412 @@
+"""The simulation: builds particles and compiled physics from an experiment and runs it.
+
+One time step, as orchestrated by the integrator (Python calls a handful of compiled functions):
+
+    [every resort_every steps] bin particles by cell, permute all particle arrays into cell order
+    compute_rates():  bin_particles (counting sort)  ->  physics.rates (EoS, [SPS stress], pairs)
+    integrator: dt from the rates; half step; move paddles; compute_rates(); full step; move paddles
+    [every check_every steps] check_state: NaN, density band, domain, wall crossings
+    probes whose sampling time has come; snapshot when its time has come
+"""
+from __future__ import annotations
+
+import json
+import math
+import time as _time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit, prange
+
+from . import scene as _scene
+from .config import ExperimentError
+from .context import BuildContext
+from .engine import build_physics
+from .interfaces import Probe
+from .neighbours import CellGrid, Permuter, bin_particles
+from .output import OutputWriter, versions
+from .particles import FLUID, KIND_NAMES, PADDLE
+from .registry import PluginError, get_registry
+
+
+class SimulationError(RuntimeError):
+    """The run became unphysical; the message says what failed, where and when."""
+
+
+@dataclass
+class Rates:
+    acc: np.ndarray
+    drho: np.ndarray
+    xsph: np.ndarray
+    sig: np.ndarray
+    flags: np.ndarray
+    press: np.ndarray
+    csound: np.ndarray
+    tau: np.ndarray
+
+
+@dataclass
+class RunResult:
+    status: str
+    steps: int
+    time: float
+    wall_time: float
+    output: Path | None
+    message: str = ""
+
+    @property
+    def particle_steps_per_second(self):
+        return self._ps / self.wall_time if self.wall_time > 0 else float("nan")
+
+
+@njit(cache=True)
+def check_state(pos, vel, rho, kind, flags, lower, upper, rho_lo, rho_hi):
+    """0 if all is well, else (code, particle): 1 NaN/inf, 2 outside the domain, 3 density outside
+    the band, 4 crossed a wall (flags holds wall index + 1)."""
+    dim = pos.shape[0]
+    for i in range(rho.shape[0]):
+        if kind[i] != FLUID:
+            continue
+        bad = not math.isfinite(rho[i])
+        for d in range(dim):
+            if not (math.isfinite(pos[d, i]) and math.isfinite(vel[d, i])):
+                bad = True
+        if bad:
+            return 1, i
+        for d in range(dim):
+            if pos[d, i] < lower[d] or pos[d, i] > upper[d]:
+                return 2, i
+        if rho[i] < rho_lo or rho[i] > rho_hi:
+            return 3, i
+        if flags[i] != 0:
+            return 4, i
+    return 0, -1
+
+
+@njit(parallel=True, cache=True)
+def damp_velocities(vel, kind, factor):
+    for i in prange(kind.shape[0]):
+        if kind[i] == FLUID:
+            for d in range(vel.shape[0]):
+                vel[d, i] *= factor
+
+
+def _make_mover(kinematics, group_id: int, dim: int):
+    THREE = dim == 3
+
+    @njit(parallel=True)
+    def move(t, pos, vel, pos0, normal, group):
+        for i in prange(group.shape[0]):
+            if group[i] == group_id:
+                x, y, z, u, v, w, nx, ny, nz = kinematics(t, pos0[0, i], pos0[1, i],
+                                                          pos0[2, i] if THREE else 0.0)
+                pos[0, i] = x
+                pos[1, i] = y
+                vel[0, i] = u
+                vel[1, i] = v
+                normal[0, i] = nx
+                normal[1, i] = ny
+                if THREE:
+                    pos[2, i] = z
+                    vel[2, i] = w
+                    normal[2, i] = nz
+
+    return move
+
+
+def _instantiate(registry, family, config):
+    cls = registry.get(family, config.type)
+    return cls(config)
+
+
+def _scene_levels(exp):
+    """(still-water level, deepest water depth) from the fluid primitives (m)."""
+    tops, bottoms = [], []
+    for item in exp.scene:
+        if item.type == "fluid_block":
+            tops.append(item.surface if item.surface is not None else item.upper[-1])
+            bottoms.append(item.lower[-1])
+        elif item.type == "fluid_polygon":
+            ys = [p[-1] for p in item.points]
+            tops.append(item.surface if item.surface is not None else max(ys))
+            bottoms.append(min(ys))
+    swl = exp.still_water_level if exp.still_water_level is not None else max(tops)
+    depth = exp.depth if exp.depth is not None else max(t - b for t, b in zip(tops, bottoms))
+    return swl, depth
+
+
+class Simulation:
+    """A configured, ready-to-run SPH model.
+
+    ``Simulation(experiment, probes=[MyProbe(...)])`` builds everything; ``run()`` integrates to
+    ``experiment.time.end`` writing the HDF5 output.  Subclasses may override :meth:`extra_probes`
+    or :meth:`on_step` (called every step with the simulation; keep it cheap).
+    """
+
+    def __init__(self, experiment, probes: list[Probe] | tuple = (), registry=None,
+                 output_path: str | Path | None = None, overwrite: bool | None = None):
+        self.exp = exp = experiment
+        self.registry = registry or get_registry()
+        try:
+            self.kernel = _instantiate(self.registry, "kernel", exp.kernel)
+            self.viscosity = _instantiate(self.registry, "viscosity", exp.viscosity)
+            self.boundary = _instantiate(self.registry, "boundary", exp.boundary)
+            self.integrator = _instantiate(self.registry, "integrator", exp.integrator)
+            self.wavemakers = [_instantiate(self.registry, "wavemaker", c) for c in exp.wavemakers]
+            self.probes = [_instantiate(self.registry, "probe", c) for c in exp.probes]
+        except PluginError as exc:
+            raise ExperimentError(str(exc)) from None
+        self.probes += list(probes) + list(self.extra_probes())
+        names = [p.name for p in self.probes]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ExperimentError(f"probes: names must be unique; repeated: {sorted(dup)} "
+                                  f"(give each a `name:`)")
+
+        dim = exp.dim
+        swl, depth = _scene_levels(exp)
+        g = math.sqrt(sum(c * c for c in exp.gravity))
+        grav = tuple(exp.gravity) + (0.0,) * (3 - dim)
+        h = exp.h_factor * math.sqrt(dim) * exp.dx
+        c0 = exp.sound_speed_coefficient * math.sqrt(g * depth)
+        self.ctx = BuildContext(dim=dim, dx=exp.dx, h=h, rho0=exp.rho0, c0=c0, gamma=exp.gamma,
+                                gravity=grav, still_water_level=swl, depth=depth,
+                                support=self.kernel.support * h)
+        self.state = _scene.build_particles(exp, self.boundary, self.wavemakers, self.ctx)
+        n = self.state.n
+        if exp.domain is not None:
+            lo, hi = np.asarray(exp.domain.lower, float), np.asarray(exp.domain.upper, float)
+            inside = np.all((self.state.pos >= lo[:, None]) & (self.state.pos <= hi[:, None]), axis=0)
+            if not inside.all():
+                i = int(np.argmin(inside))
+                raise ExperimentError(f"domain: the particle at {self.state.pos[:, i].round(4).tolist()} m "
+                                      f"({KIND_NAMES[int(self.state.kind[i])]}) lies outside the domain "
+                                      f"{lo.tolist()}..{hi.tolist()}: enlarge domain or drop it")
+        else:
+            lo, hi = _scene.default_domain(exp, self.state, self.ctx.support)
+        self.lower, self.upper = lo, hi
+        self.grid = CellGrid.cover(lo, hi, self.ctx.support)
+        if self.grid.n_cells > 50_000_000:
+            raise ExperimentError(f"domain {lo.tolist()}..{hi.tolist()} needs {self.grid.n_cells} cells "
+                                  f"at dx = {exp.dx} m: shrink the domain")
+
+        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon)
+        self.use_xsph = exp.xsph_epsilon > 0.0
+        self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
+        self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),
+                           sig=np.zeros(n), flags=np.zeros(n, np.int64), press=np.zeros(n),
+                           csound=np.zeros(n), tau=np.zeros((self.physics.n_stress, n)))
+        self._cell_of = np.zeros(n, np.int64)
+        self._cell_start = np.zeros(self.grid.n_cells + 1, np.int64)
+        self._fill = np.zeros(self.grid.n_cells, np.int64)
+        self._order = np.zeros(n, np.int64)
+        self._outside = np.zeros(n, np.int8)
+        self._permuter = Permuter(n)
+        self._rho_tmp = np.zeros(n)
+        self._lower3 = self.grid.lower
+        self._inv_cell = 1.0 / self.grid.cell
+        self._movers = [_make_mover(wm.build(self.ctx), k + 1, dim) for k, wm in enumerate(self.wavemakers)]
+        self.time = 0.0
+        self.step_count = 0
+        self.dt = 0.0
+        self.evaluations = 0
+        self._output_path = output_path
+        self._overwrite = overwrite
+        self.integrator.setup(self)
+        self.move_paddles(0.0)
+        for probe in self.probes:
+            probe.setup(self)
+
+    # ---- hooks for subclasses ----------------------------------------------------------------------
+    def extra_probes(self):
+        """Probes a subclass adds programmatically."""
+        return []
+
+    def on_step(self):
+        """Called after every step (override in a subclass; keep it cheap)."""
+
+    # ---- compiled building blocks the integrator orchestrates ---------------------------------------
+    def bin(self):
+        s = self.state
+        return bin_particles(s.pos, self._lower3, self._inv_cell, self.grid.shape, self._cell_of,
+                             self._cell_start, self._fill, self._order, self._outside)
+
+    def sort_memory(self):
+        """Permute every per-particle array into cell order (improves locality of the pair loop)."""
+        self.bin()
+        s = self.state
+        self._permuter.apply([getattr(s, name) for name in s.PER_PARTICLE], self._order)
+
+    def compute_rates(self):
+        self.bin()
+        s, r = self.state, self.rates
+        self.physics.rates(s.pos, s.vel, s.rho, s.mass, s.kind, s.normal, s.spacing, s.depth, r.press,
+                           r.csound, r.tau, self._order, self._cell_of, self._cell_start,
+                           self.grid.shape, r.acc, r.drho, r.xsph, r.sig, r.flags)
+        self.evaluations += 1
+
+    def filter_density(self):
+        """Shepard filter of the fluid density (one compiled call after a fresh binning)."""
+        self.bin()
+        s = self.state
+        self.physics.shepard(s.pos, s.rho, s.mass, s.kind, self._order, self._cell_of, self._cell_start,
+                             self.grid.shape, self._rho_tmp)
+
+    def dt_limits(self):
+        r = self.rates
+        return self.physics.dt_limits(r.acc, r.sig, r.csound, self.state.kind)
+
+    def move_paddles(self, t):
+        s = self.state
+        for move in self._movers:
+            move(t, s.pos, s.vel, s.pos0, s.normal, s.group)
+
+    def pressure(self):
+        """Pressure (Pa) of every particle at the current density."""
+        r = self.rates
+        self.physics.eos(self.state.rho, r.press, r.csound)
+        return r.press
+
+    def fail(self, message):
+        raise SimulationError(f"t = {self.time:.6g} s, step {self.step_count}: {message}")
+
+    def check(self):
+        s, st = self.state, self.exp.stability
+        rho0 = self.ctx.rho0
+        code, i = check_state(s.pos, s.vel, s.rho, s.kind, self.rates.flags, self.lower, self.upper,
+                              st.density_min * rho0, st.density_max * rho0)
+        if code == 0:
+            return
+        where = f"fluid particle {int(s.pid[i])} at {np.round(s.pos[:, i], 5).tolist()} m"
+        if code == 1:
+            what = "non-finite position, velocity or density (NaN/inf)"
+        elif code == 2:
+            what = f"left the domain {self.lower.round(4).tolist()}..{self.upper.round(4).tolist()} m"
+        elif code == 3:
+            what = (f"density {s.rho[i]:.2f} kg/m^3 outside the band [{st.density_min}, "
+                    f"{st.density_max}] x rho0 (try a smaller dx, a higher sound_speed_coefficient or "
+                    f"a lower CFL)")
+        else:
+            j = int(self.rates.flags[i]) - 1
+            what = (f"crossed the wall at wall particle {int(s.pid[j])} "
+                    f"({np.round(s.pos[:, j], 5).tolist()} m, {KIND_NAMES[int(s.kind[j])]})")
+        self.fail(f"{where}: {what}")
+
+    # ---- output ------------------------------------------------------------------------------------
+    def output_path(self) -> Path:
+        if self._output_path is not None:
+            return Path(self._output_path)
+        if self.exp.output.path:
+            p = Path(self.exp.output.path)
+        else:
+            p = Path(f"{self.exp.name}.h5")
+        src = getattr(self.exp, "_source_path", None)
+        if not p.is_absolute() and src is not None:
+            p = Path(src).parent / p
+        return p
+
+    def snapshot_fields(self):
+        s = self.state
+        inv = np.argsort(s.pid, kind="stable")
+        return {"pos": s.pos[:, inv], "vel": s.vel[:, inv], "rho": s.rho[inv],
+                "pressure": self.pressure()[inv]}
+
+    def _header(self, writer):
+        s = self.state
+        inv = np.argsort(s.pid, kind="stable")
+        c = self.ctx
+        attrs = dict(dim=c.dim, dx=c.dx, h=c.h, c0=c.c0, rho0=c.rho0, still_water_level=c.still_water_level,
+                     depth=c.depth, n_fluid=s.count(FLUID), n_particles=s.n,
+                     domain_lower=self.lower, domain_upper=self.upper, name=self.exp.name)
+        writer.write_header(self.exp.model_dump_json(), versions(self.registry), attrs,
+                            {"pid": s.pid[inv], "kind": s.kind[inv], "mass": s.mass[inv]})
+        for k, wm in enumerate(self.wavemakers):
+            writer.write_meta(f"wavemaker_{k}", wm.summary(self.ctx))
+
+    # ---- the run loop ------------------------------------------------------------------------------
+    def run(self, progress=None, progress_every: float = 2.0, write: bool = True) -> RunResult:
+        exp = self.exp
+        t_end = exp.time.end
+        writer = None
+        if write:
+            overwrite = exp.output.overwrite if self._overwrite is None else self._overwrite
+            writer = OutputWriter(self.output_path(), overwrite=overwrite)
+            self._header(writer)
+            for p in self.probes:
+                writer.add_probe(p)
+        self.writer = writer
+        next_probe = [self.time for _ in self.probes]
+        next_snap = self.time
+        last_snap = -math.inf
+        check_every = exp.stability.check_every
+        resort = exp.resort_every
+        shepard = exp.shepard_every
+        relax_end = exp.relaxation.duration
+        relax_tau = exp.relaxation.time_scale or max(relax_end, 1e-30) / 10.0
+        max_steps = exp.time.max_steps
+        t0 = _time.perf_counter()
+        last_report = t0
+        sim_t0 = self.time
+        status, message = "completed", ""
+        n = self.state.n
+        try:
+            while True:
+                for k, p in enumerate(self.probes):
+                    if self.time >= next_probe[k] - 1e-12:
+                        row = p.sample(self)
+                        if writer is not None:
+                            writer.probe_row(p.name, self.time, row)
+                        while next_probe[k] <= self.time + 1e-12:
+                            next_probe[k] += p.interval
+                if writer is not None and exp.output.snapshots and self.time >= next_snap - 1e-12:
+                    writer.snapshot(self.step_count, self.time, self.snapshot_fields())
+                    last_snap = self.time
+                    while next_snap <= self.time + 1e-12:
+                        next_snap += exp.time.output_interval
+                if self.time >= t_end - 1e-12 or (max_steps is not None and self.step_count >= max_steps):
+                    break
+                if self.step_count % resort == 0:
+                    self.sort_memory()
+                self.dt = self.integrator.step(self)
+                self.time += self.dt
+                self.step_count += 1
+                if self.time < relax_end:
+                    damp_velocities(self.state.vel, self.state.kind, math.exp(-self.dt / relax_tau))
+                if shepard and self.step_count % shepard == 0:
+                    self.filter_density()
+                if self.step_count % check_every == 0:
+                    self.check()
+                self.on_step()
+                if progress is not None:
+                    now = _time.perf_counter()
+                    if now - last_report >= progress_every:
+                        last_report = now
+                        progress(self._progress_info(now - t0, sim_t0, n))
+            if writer is not None and exp.output.snapshots and self.time > last_snap:
+                writer.snapshot(self.step_count, self.time, self.snapshot_fields())
+        except SimulationError as exc:
+            status, message = "failed", str(exc)
+            raise
+        except KeyboardInterrupt:
+            status, message = "interrupted", f"interrupted at t = {self.time:.6g} s"
+            raise
+        finally:
+            wall = _time.perf_counter() - t0
+            if writer is not None:
+                writer.close(status, message, steps=self.step_count, time=self.time, wall_time=wall,
+                             evaluations=self.evaluations)
+            self.wall_time = wall
+        result = RunResult(status, self.step_count, self.time, wall, writer.path if writer else None, message)
+        result._ps = n * self.step_count
+        if progress is not None:
+            progress(self._progress_info(wall, sim_t0, n))
+        return result
+
+    def _progress_info(self, wall, sim_t0, n):
+        done = self.time - sim_t0
+        remaining = self.exp.time.end - self.time
+        eta = wall / done * remaining if done > 0 else float("nan")
+        return dict(time=self.time, end=self.exp.time.end, dt=self.dt, steps=self.step_count,
+                    particle_steps_per_s=n * self.step_count / wall if wall > 0 else 0.0, eta=eta,
+                    wall=wall)
