@@ -84,6 +84,10 @@ class SPSConfig(PluginConfig):
     ci: float = Field(0.0066, ge=0.0, lt=1.0, description="isotropic (Yoshizawa) constant CI (dimensionless)")
     filter_length: float | None = Field(
         None, gt=0.0, description="filter width Delta (m); default sqrt(dim)*dx/2 as in SPHysics")
+    lagged_stress: bool = Field(
+        True, description="compute the velocity gradient in the force pass and use the stress of the "
+        "previous force evaluation (one neighbour pass, as DualSPHysics does); false: an extra pass "
+        "so the stress belongs to the current state (about 1.8x the cost)")
 
 
 class SPS(Viscosity):
@@ -104,21 +108,20 @@ class SPS(Viscosity):
         @njit(inline="always")
         def pair(a, b, rx, ry, rz, vx, vy, vz, r2, rho_a, rho_b, c_a, c_b, m_b, gx, gy, gz, tau):
             lx, ly, lz = lam(rx, ry, rz, vx, vy, vz, r2, rho_a, rho_b, m_b, gx, gy, gz)
-            ia = 1.0 / (rho_a * rho_a)
-            ib = 1.0 / (rho_b * rho_b)
+            # tau holds stress / rho^2 (the engine divides once per particle)
             if dim3:
-                sxx = tau[0, a] * ia + tau[0, b] * ib
-                sxy = tau[1, a] * ia + tau[1, b] * ib
-                sxz = tau[2, a] * ia + tau[2, b] * ib
-                syy = tau[3, a] * ia + tau[3, b] * ib
-                syz = tau[4, a] * ia + tau[4, b] * ib
-                szz = tau[5, a] * ia + tau[5, b] * ib
+                sxx = tau[0, a] + tau[0, b]
+                sxy = tau[1, a] + tau[1, b]
+                sxz = tau[2, a] + tau[2, b]
+                syy = tau[3, a] + tau[3, b]
+                syz = tau[4, a] + tau[4, b]
+                szz = tau[5, a] + tau[5, b]
                 return (lx + m_b * (sxx * gx + sxy * gy + sxz * gz),
                         ly + m_b * (sxy * gx + syy * gy + syz * gz),
                         lz + m_b * (sxz * gx + syz * gy + szz * gz))
-            sxx = tau[0, a] * ia + tau[0, b] * ib
-            sxy = tau[1, a] * ia + tau[1, b] * ib
-            syy = tau[2, a] * ia + tau[2, b] * ib
+            sxx = tau[0, a] + tau[0, b]
+            sxy = tau[1, a] + tau[1, b]
+            syy = tau[2, a] + tau[2, b]
             return lx + m_b * (sxx * gx + sxy * gy), ly + m_b * (sxy * gx + syy * gy), lz
 
         return pair

@@ -100,6 +100,46 @@ def cmd_schema(args) -> int:
     return 0
 
 
+def _times(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.replace(",", " ").split()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected comma-separated times in s, got {text!r}") from None
+
+
+def cmd_analyse(args) -> int:
+    from .analysis.run import RunAnalysisError, analyse_run
+
+    result = analyse_run(args.run, n1=args.n1, n2=args.n2, period=args.period, height=args.height,
+                         wave_times=args.wave_times, hm0=args.hm0, cot_alpha=args.cot_alpha, rc=args.rc,
+                         lead=args.lead, threshold=args.threshold, n_harmonics=args.harmonics)
+    print(result.report())
+    if args.json:
+        try:
+            with open(args.json, "w") as f:
+                json.dump(result.to_dict(), f, indent=1)
+        except OSError as exc:
+            raise RunAnalysisError(f"--json {args.json}: cannot write ({exc.strerror})") from None
+        print(f"results written to {args.json}")
+    return 0
+
+
+def cmd_render(args) -> int:
+    from pathlib import Path
+
+    from .render import plot_probes, render_run
+
+    out = Path(args.out) if args.out else Path(args.run).parent / f"{Path(args.run).stem}_frames"
+    if args.probes:
+        png = plot_probes(args.run, out / f"{Path(args.run).stem}_probes.png")
+        print(f"probe time series: {png}")
+    if not args.probes or args.snapshots:
+        files = render_run(args.run, out, field=args.field, every=args.every, xlim=args.xlim, ylim=args.ylim,
+                           vmin=args.vmin, vmax=args.vmax, dpi=args.dpi)
+        print(f"{len(files)} {args.field} frames written to {out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
@@ -122,16 +162,55 @@ def build_parser() -> argparse.ArgumentParser:
     s = sub.add_parser("schema", help="print the JSON schema of experiment files")
     s.add_argument("--output", "-o", default=None)
     s.set_defaults(func=cmd_schema)
+    a = sub.add_parser("analyse", help="wave, overtopping and wall-force analysis of a run file",
+                       description="Gauges (eta* columns): zero-crossing H, T and harmonic amplitudes; "
+                       "overtopping probes: Q, mu = Q/(H sqrt(gH)), sigma, sigma/mu over waves n1..n2 "
+                       "(boundaries t_first + (j - lead) T, or --wave-times) and the EurOtop smooth-slope "
+                       "band.  Values not given are taken from the run file where it has them.")
+    a.add_argument("run", help="run output (HDF5)")
+    a.add_argument("--n1", type=int, default=2, help="first wave of the statistics (1-based, default 2)")
+    a.add_argument("--n2", type=int, default=6, help="last wave of the statistics (inclusive, default 6)")
+    a.add_argument("--period", "-T", type=float, default=None, help="wave period T (s)")
+    a.add_argument("--height", "-H", type=float, default=None, help="reference wave height H of mu (m)")
+    a.add_argument("--wave-times", type=_times, default=None, metavar="T0,T1,...",
+                   help="explicit wave boundaries (s) instead of multiples of T from the first overtopping")
+    a.add_argument("--lead", type=float, default=0.25,
+                   help="waves start this many periods before the first overtopping event (default 0.25)")
+    a.add_argument("--threshold", type=float, default=None,
+                   help="cumulative volume marking the first overtopping event (m^3/m; default dx^2/2)")
+    a.add_argument("--hm0", type=float, default=None, help="EurOtop Hm0 at the toe (m; default H)")
+    a.add_argument("--cot-alpha", type=float, default=None, help="EurOtop: cotangent of the seaward slope (-)")
+    a.add_argument("--rc", type=float, default=None,
+                   help="EurOtop: crest freeboard Rc (m; default the probe's y_min minus the still-water level)")
+    a.add_argument("--harmonics", type=int, default=4, help="harmonics analysed at the gauges (default 4)")
+    a.add_argument("--json", default=None, metavar="OUT.json", help="also write the results as JSON")
+    a.set_defaults(func=cmd_analyse)
+    rd = sub.add_parser("render", help="PNG snapshots of the particles, or probe time series")
+    rd.add_argument("run", help="run output (HDF5)")
+    rd.add_argument("--field", choices=("velocity", "pressure"), default="velocity",
+                    help="colour the fluid by |v| (m/s) or p (Pa)")
+    rd.add_argument("--every", type=int, default=1, help="render every N-th snapshot")
+    rd.add_argument("--out", "-o", default=None, help="output folder (default <run>_frames next to the run)")
+    rd.add_argument("--probes", action="store_true", help="plot the probe time series (instead of frames)")
+    rd.add_argument("--snapshots", action="store_true", help="with --probes: render the frames as well")
+    rd.add_argument("--xlim", type=float, nargs=2, default=None, metavar=("MIN", "MAX"), help="view x range (m)")
+    rd.add_argument("--ylim", type=float, nargs=2, default=None, metavar=("MIN", "MAX"), help="view y range (m)")
+    rd.add_argument("--vmin", type=float, default=None, help="colour scale minimum (m/s or Pa)")
+    rd.add_argument("--vmax", type=float, default=None, help="colour scale maximum (m/s or Pa)")
+    rd.add_argument("--dpi", type=int, default=120, help="resolution (dots per inch)")
+    rd.set_defaults(func=cmd_render)
     return p
 
 
 def main(argv=None) -> int:
+    from .analysis.run import RunAnalysisError
     from .output import OutputError
+    from .render import RenderError
 
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ExperimentError, OutputError) as exc:
+    except (ExperimentError, OutputError, RunAnalysisError, RenderError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -84,7 +84,19 @@ class Tank(_Model):
         return self
 
 
-SceneItem = Annotated[Union[FluidBlock, FluidPolygon, Wall, Tank], Field(discriminator="type")]
+from .flume import Flume  # noqa: E402  (a compound primitive: expands into a Wall and a FluidPolygon)
+
+SceneItem = Annotated[Union[FluidBlock, FluidPolygon, Wall, Tank, Flume], Field(discriminator="type")]
+
+
+def expand_scene(scene) -> list[tuple[int, Any]]:
+    """(index in ``scene``, primitive) for every basic primitive; compound items (those with an
+    ``expand()`` method, e.g. a flume) stand for the primitives they expand into."""
+    out = []
+    for k, item in enumerate(scene):
+        parts = item.expand() if hasattr(item, "expand") else [item]
+        out.extend((k, part) for part in parts)
+    return out
 
 
 # ---- run settings --------------------------------------------------------------------------------
@@ -131,6 +143,8 @@ _BASE_FIELDS: dict[str, Any] = dict(
     gamma=(float, Field(7.0, ge=1.0, description="Tait exponent (-)")),
     sound_speed_coefficient=(float, Field(10.0, ge=1.0, le=100.0,
                                           description="c0 = coefficient * sqrt(g * depth) (-); 10-40")),
+    sound_speed=(float | None, Field(None, gt=0.0, description="artificial speed of sound c0 (m/s); "
+                                     "overrides sound_speed_coefficient")),
     depth=(float | None, Field(None, gt=0.0, description="reference water depth for c0 and the "
                                "wall force (m); default the deepest water of the scene")),
     still_water_level=(float | None, Field(None, description="still-water level (m); default the "
@@ -196,19 +210,22 @@ class ExperimentBase(_Model):
         dim = self.dim
         if len(self.gravity) != dim:
             raise ValueError(f"gravity has {len(self.gravity)} components; dim is {dim}: give {dim}")
+        if self.sound_speed is None and not any(self.gravity):
+            raise ValueError("gravity is zero, so c0 = coefficient sqrt(g depth) vanishes: give sound_speed (m/s)")
         if dim == 3:
             raise ValueError("dim: 3 is not available yet in the scene builder (the loops are "
                              "dimension-generic; scenes are 2D): use dim: 2")
-        for k, item in enumerate(self.scene):
+        primitives = expand_scene(self.scene)
+        for k, item in primitives:
             pts = getattr(item, "points", None) or [getattr(item, "lower"), getattr(item, "upper")]
             for p in pts:
                 if len(p) != dim:
-                    raise ValueError(f"scene.{k} ({item.type}) has a point {p} with {len(p)} "
+                    raise ValueError(f"scene.{k} ({self.scene[k].type}) has a point {p} with {len(p)} "
                                      f"coordinates; dim is {dim}")
-        if not any(item.type in ("fluid_block", "fluid_polygon") for item in self.scene):
-            raise ValueError("scene has no fluid: add a fluid_block or fluid_polygon")
+        if not any(item.type in ("fluid_block", "fluid_polygon") for _, item in primitives):
+            raise ValueError("scene has no fluid: add a fluid_block, fluid_polygon or flume")
         # resolution: every fluid primitive must be at least 2 particles thick
-        for k, item in enumerate(self.scene):
+        for k, item in primitives:
             if item.type == "fluid_block":
                 thin = min(b - a for a, b in zip(item.lower, item.upper))
                 if thin < 2.0 * self.dx:

@@ -26,7 +26,8 @@ class Physics:
     eos: Callable  # (rho, press, csound) in place
     dt_limits: Callable  # (acc, sig, csound, kind) -> (max |a|, min h/(c + sig))
     shepard: Callable  # density filter, in place
-    n_stress: int
+    n_stress: int  # stress components per particle (tau / rho^2)
+    n_vgrad: int  # velocity-gradient components kept between evaluations (lagged SPS)
     ctx: BuildContext
 
 
@@ -99,6 +100,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
     EPS = eps
     FLUID_LIKE = boundary.fluid_like
     SPS = viscosity.needs_velocity_gradient
+    LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
     n_stress = viscosity.n_stress(DIM)
     ZLO, ZHI = (-1, 2) if THREE else (0, 1)
 
@@ -119,15 +121,30 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
             press[i] = pressure(rho[i])
             csound[i] = sound(rho[i])
 
+    @njit(inline="always")
+    def store_stress(tau, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, rho_i):
+        """tau[:, i] = (sub-particle stress of i) / rho_i^2, the form the pair terms use."""
+        t = stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho_i)
+        inv = 1.0 / (rho_i * rho_i)
+        if THREE:
+            for c2 in range(6):
+                tau[c2, i] = t[c2] * inv
+        else:
+            tau[0, i] = t[0] * inv
+            tau[1, i] = t[1] * inv
+            tau[2, i] = t[3] * inv
+
     @njit(parallel=True)
-    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, tau,
+    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, tau, vgrad,
               order, cell_of, cell_start, shape, acc, drho, xsph, sig, flags):
         n = rho.shape[0]
         for i in prange(n):
-            press[i] = pressure(rho[i])
+            p = pressure(rho[i])
+            press[i] = p
+            prho2[i] = p / (rho[i] * rho[i])
             csound[i] = sound(rho[i])
-        # ---- pass 1 (SPS only): velocity gradient -> sub-particle stress -----------------------
-        if SPS:
+        # ---- (SPS, not lagged) velocity gradient -> sub-particle stress of the current state ------
+        if SPS and not LAGGED:
             for i in prange(n):
                 if kind[i] != FLUID:
                     for c in range(tau.shape[0]):
@@ -157,31 +174,21 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                             if r2 >= SUP2:
                                 continue
                             F = gradf(math.sqrt(r2)) * mass[j] / rho[j]
-                            gx = F * rx
-                            gy = F * ry
-                            gz = F * rz
                             du = vel[0, j] - ui
                             dv = vel[1, j] - vi
-                            dw = (vel[2, j] - wi) if THREE else 0.0
-                            g00 += du * gx
-                            g01 += du * gy
-                            g10 += dv * gx
-                            g11 += dv * gy
+                            g00 += du * F * rx
+                            g01 += du * F * ry
+                            g10 += dv * F * rx
+                            g11 += dv * F * ry
                             if THREE:
-                                g02 += du * gz
-                                g12 += dv * gz
-                                g20 += dw * gx
-                                g21 += dw * gy
-                                g22 += dw * gz
-                t = stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho[i])
-                if THREE:
-                    for c2 in range(6):
-                        tau[c2, i] = t[c2]
-                else:
-                    tau[0, i] = t[0]
-                    tau[1, i] = t[1]
-                    tau[2, i] = t[3]
-        # ---- pass 2: continuity, momentum, XSPH, time-step data, wall crossings -----------------
+                                dw = vel[2, j] - wi
+                                g02 += du * F * rz
+                                g12 += dv * F * rz
+                                g20 += dw * F * rx
+                                g21 += dw * F * ry
+                                g22 += dw * F * rz
+                store_stress(tau, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, rho[i])
+        # ---- main pass: continuity, momentum, XSPH, time-step data, wall crossings ---------------
         for i in prange(n):
             ki = kind[i]
             is_fluid = ki == FLUID
@@ -194,6 +201,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
             sz = 0.0
             smax = 0.0
             flag = 0
+            g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
             if is_fluid or FLUID_LIKE:
                 xi = pos[0, i]
                 yi = pos[1, i]
@@ -203,7 +211,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                 wi = vel[2, i] if THREE else 0.0
                 rhoi = rho[i]
                 ci = csound[i]
-                pa = press[i] / (rhoi * rhoi)
+                pa = prho2[i]
                 p_rho = press[i] / rhoi
                 zvert = pos[DIM - 1, i]
                 c = cell_of[i]
@@ -251,16 +259,19 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                             gy = F * ry
                             gz = F * rz
                             mb = mass[j]
-                            rhoj = rho[j]
                             dr += mb * (vx * gx + vy * gy + vz * gz)
                             if is_fluid:
-                                pt = mb * (pa + press[j] / (rhoj * rhoj))
+                                rhoj = rho[j]
+                                pt = mb * (pa + prho2[j])
                                 fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
                                                   ci, csound[j], mb, gx, gy, gz, tau)
                                 ax += fx - pt * gx
                                 ay += fy - pt * gy
                                 az += fz - pt * gz
-                                mu = H * abs(vx * rx + vy * ry + vz * rz) / (r2 + ETA2)
+                                vr = vx * rx + vy * ry + vz * rz
+                                if vr < 0.0:
+                                    vr = -vr
+                                mu = H * vr / (r2 + ETA2)
                                 if mu > smax:
                                     smax = mu
                                 if XSPH and kj == FLUID:
@@ -268,6 +279,18 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                                     sx -= fw * vx
                                     sy -= fw * vy
                                     sz -= fw * vz
+                                if SPS and LAGGED:
+                                    Vb = mb / rhoj
+                                    g00 -= Vb * vx * gx
+                                    g01 -= Vb * vx * gy
+                                    g10 -= Vb * vy * gx
+                                    g11 -= Vb * vy * gy
+                                    if THREE:
+                                        g02 -= Vb * vx * gz
+                                        g12 -= Vb * vy * gz
+                                        g20 -= Vb * vz * gx
+                                        g21 -= Vb * vz * gy
+                                        g22 -= Vb * vz * gz
             if is_fluid:
                 acc[0, i] = ax + GX
                 acc[1, i] = ay + GY
@@ -286,6 +309,30 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
             drho[i] = dr if (is_fluid or FLUID_LIKE) else 0.0
             sig[i] = smax
             flags[i] = flag
+            if SPS and LAGGED:
+                vgrad[0, i] = g00
+                vgrad[1, i] = g01
+                vgrad[2, i] = g10
+                vgrad[3, i] = g11
+                if THREE:
+                    vgrad[4, i] = g02
+                    vgrad[5, i] = g12
+                    vgrad[6, i] = g20
+                    vgrad[7, i] = g21
+                    vgrad[8, i] = g22
+        # ---- (SPS, lagged) the stress of this state, used by the next evaluation ------------------
+        if SPS and LAGGED:
+            for i in prange(n):
+                if kind[i] != FLUID:
+                    for c in range(tau.shape[0]):
+                        tau[c, i] = 0.0
+                    continue
+                if THREE:
+                    store_stress(tau, i, vgrad[0, i], vgrad[1, i], vgrad[4, i], vgrad[2, i], vgrad[3, i],
+                                 vgrad[5, i], vgrad[6, i], vgrad[7, i], vgrad[8, i], rho[i])
+                else:
+                    store_stress(tau, i, vgrad[0, i], vgrad[1, i], 0.0, vgrad[2, i], vgrad[3, i], 0.0,
+                                 0.0, 0.0, 0.0, rho[i])
 
     @njit(parallel=True)
     def shepard(pos, rho, mass, kind, order, cell_of, cell_start, shape, out):
@@ -336,4 +383,5 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                 cv = min(cv, H / (csound[i] + sig[i]))
         return math.sqrt(amax), cv
 
-    return Physics(rates=rates, eos=eos, dt_limits=dt_limits, shepard=shepard, n_stress=n_stress, ctx=ctx)
+    return Physics(rates=rates, eos=eos, dt_limits=dt_limits, shepard=shepard, n_stress=n_stress,
+                   n_vgrad=DIM * DIM if LAGGED else 0, ctx=ctx)

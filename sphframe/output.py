@@ -6,8 +6,8 @@
 /particles             datasets: pid, kind, mass (static, in pid order)
 /snapshots/<NNNNNN>    attrs: time (s), step; datasets pos (dim, N), vel (dim, N), rho, pressure
                        (particles in pid order)
-/probes/<name>         dataset 'data' (n_samples, 1 + n_columns): time then the columns;
-                       attrs columns, units, probe type and config (JSON)
+/probes/<name>         dataset (n_samples, 1 + n_columns): time then the columns;
+                       attrs columns, units (JSON lists), type, config (JSON)
 /meta/<key>            attrs: derived quantities reported by plugins (e.g. wavemaker strokes)
 
 The file is flushed after every snapshot, so a run that stops (blow-up, Ctrl-C) keeps all that

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .config import ExperimentError
+from .config import ExperimentError, expand_scene
 from .particles import FLUID, PADDLE, WALL, ParticleArrays
 
 CLEARANCE = 0.45  # fluid particles must be at least CLEARANCE*dx from a wall face
@@ -56,7 +56,7 @@ def segment_distance(px, py, a, b):
 def wall_polylines(exp):
     """(scene index, points (n, 2), closed) for every wall-like primitive."""
     out = []
-    for k, item in enumerate(exp.scene):
+    for k, item in expand_scene(exp.scene):
         if item.type == "wall":
             out.append((k, np.asarray(item.points, float), item.closed))
         elif item.type == "tank":
@@ -85,21 +85,25 @@ def _closest_wall(px, py, polylines):
 def fluid_particles(exp, polylines, dx):
     blocks = []
     surfaces = []
-    for k, item in enumerate(exp.scene):
+    for k, item in expand_scene(exp.scene):
         if item.type == "fluid_block":
             p = lattice_block(item.lower, item.upper, dx)
             surf = item.surface if item.surface is not None else item.upper[-1]
             clip = False
         elif item.type == "fluid_polygon":
             poly = np.asarray(item.points, float)
-            p = lattice_block(poly.min(axis=0), poly.max(axis=0), dx)
+            lo, hi = poly.min(axis=0), poly.max(axis=0)
+            # fill from the polygon's top down: its top (a flume's still-water level) is the water's
+            # surface for any dx
+            lo[-1] = hi[-1] - math.ceil((hi[-1] - lo[-1]) / dx - 1e-9) * dx
+            p = lattice_block(lo, hi, dx)
             p = p[:, points_in_polygon(p[0], p[1], poly)]
             surf = item.surface if item.surface is not None else float(poly[:, 1].max())
             clip = True
         else:
             continue
         if p.shape[1] == 0:
-            raise ExperimentError(f"scene.{k} ({item.type}) holds no particle at dx = {dx} m: "
+            raise ExperimentError(f"scene.{k} ({exp.scene[k].type}) holds no particle at dx = {dx} m: "
                                   f"enlarge it or use a smaller dx")
         if polylines:
             dist, side, owner = _closest_wall(p[0], p[1], polylines)

@@ -20,7 +20,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import scene as _scene
-from .config import ExperimentError
+from .config import ExperimentError, expand_scene
 from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
@@ -43,7 +43,9 @@ class Rates:
     flags: np.ndarray
     press: np.ndarray
     csound: np.ndarray
-    tau: np.ndarray
+    tau: np.ndarray  # sub-particle stress / rho^2 (SPS only)
+    prho2: np.ndarray  # p / rho^2
+    vgrad: np.ndarray  # velocity gradient kept for the lagged SPS stress
 
 
 @dataclass
@@ -123,7 +125,7 @@ def _instantiate(registry, family, config):
 def _scene_levels(exp):
     """(still-water level, deepest water depth) from the fluid primitives (m)."""
     tops, bottoms = [], []
-    for item in exp.scene:
+    for _, item in expand_scene(exp.scene):
         if item.type == "fluid_block":
             tops.append(item.surface if item.surface is not None else item.upper[-1])
             bottoms.append(item.lower[-1])
@@ -169,7 +171,7 @@ class Simulation:
         g = math.sqrt(sum(c * c for c in exp.gravity))
         grav = tuple(exp.gravity) + (0.0,) * (3 - dim)
         h = exp.h_factor * math.sqrt(dim) * exp.dx
-        c0 = exp.sound_speed_coefficient * math.sqrt(g * depth)
+        c0 = exp.sound_speed or exp.sound_speed_coefficient * math.sqrt(g * depth)
         self.ctx = BuildContext(dim=dim, dx=exp.dx, h=h, rho0=exp.rho0, c0=c0, gamma=exp.gamma,
                                 gravity=grav, still_water_level=swl, depth=depth,
                                 support=self.kernel.support * h)
@@ -196,7 +198,8 @@ class Simulation:
         self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
         self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),
                            sig=np.zeros(n), flags=np.zeros(n, np.int64), press=np.zeros(n),
-                           csound=np.zeros(n), tau=np.zeros((self.physics.n_stress, n)))
+                           csound=np.zeros(n), tau=np.zeros((self.physics.n_stress, n)),
+                           prho2=np.zeros(n), vgrad=np.zeros((self.physics.n_vgrad, n)))
         self._cell_of = np.zeros(n, np.int64)
         self._cell_start = np.zeros(self.grid.n_cells + 1, np.int64)
         self._fill = np.zeros(self.grid.n_cells, np.int64)
@@ -242,7 +245,7 @@ class Simulation:
         self.bin()
         s, r = self.state, self.rates
         self.physics.rates(s.pos, s.vel, s.rho, s.mass, s.kind, s.normal, s.spacing, s.depth, r.press,
-                           r.csound, r.tau, self._order, self._cell_of, self._cell_start,
+                           r.csound, r.prho2, r.tau, r.vgrad, self._order, self._cell_of, self._cell_start,
                            self.grid.shape, r.acc, r.drho, r.xsph, r.sig, r.flags)
         self.evaluations += 1
 

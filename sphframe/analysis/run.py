@@ -1,0 +1,541 @@
+"""Analysis of a run's HDF5 file: waves at the gauges, overtopping discharge against EurOtop.
+
+``analyse_run(path, ...)`` reads the probes of one run (see :mod:`sphframe.output` for the layout):
+
+* **Gauges** — every probe column whose name starts with ``eta`` (e.g. ``eta_x9.5``: surface
+  elevation in m above the still-water level, the gauge's x in the name): zero up-crossing wave
+  heights H_i and periods T_i (:func:`~sphframe.analysis.waves.zero_crossing`) and the amplitudes of
+  the fundamental frequency 1/T and its harmonics (:func:`~sphframe.analysis.waves.harmonic_amplitudes`).
+  The means are taken over waves n1..n2 of the gauge (1-based, counted from its first complete
+  zero up-crossing wave) when the record holds that many, otherwise over all its complete waves;
+  the harmonics over the same waves, a whole number of periods T starting at the up-crossing that
+  begins the first wave used.
+* **Overtopping** — every probe of type ``overtopping`` (a ``cumulative_volume`` column, m³/m):
+  wave boundaries are, unless given explicitly (``wave_times``), multiples of the period starting
+  from the first overtopping event,
+
+      t_j = t_first + (j - lead) T,  j = 0, 1, 2, ...    (wave j + 1 lasts from t_j to t_j+1)
+
+  where t_first is the time at which the cumulative volume first exceeds ``threshold`` (default half
+  a particle volume, dx²/2; linear interpolation between samples) and ``lead`` (in periods, default
+  0.25) starts each wave a little before its overtopping tongue arrives, so that a tongue arriving a
+  little early is not split between two waves.  The mean discharge Q, μ = Q/(H√(gH)), the per-wave
+  σ and σ/μ between waves n1 and n2 come from
+  :func:`~sphframe.analysis.overtopping.per_wave_statistics`.  Beside them, the EurOtop (2018)
+  smooth-slope mean and design values (an indicative band: the formula is for irregular waves).
+
+Inputs that the file does not carry are options: H (the reference wave height of μ), T, Hm0, cot α
+(seaward slope) and Rc (crest freeboard).  Without options they are looked for in the file: T and H
+in the wavemaker configuration of the stored experiment (attrs ``experiment``, keys period/height)
+or in ``/meta/<key>`` attributes; cot α and Rc in ``/meta`` attributes (``cot_alpha``, ``Rc`` or
+``crest_freeboard``) or a JSON attribute ``meta`` of the file; Rc else from the overtopping probe's
+``y_min`` (taken as the crest level) minus the still-water level.  T falls back to the first gauge's mean zero-crossing period,
+H to its mean height, Hm0 to H (regular waves).  The report says where each value came from.
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .linear import G
+from .overtopping import OvertoppingStatistics, eurotop_smooth_slope, mean_discharge, per_wave_statistics
+from .waves import HarmonicResult, ZeroCrossingResult, harmonic_amplitudes, zero_crossing
+
+__all__ = ["RunAnalysisError", "GaugeAnalysis", "OvertoppingAnalysis", "WallForceSummary",
+           "RunAnalysis", "analyse_run", "read_run"]
+
+
+class RunAnalysisError(ValueError):
+    """The run file or the analysis options do not allow the analysis; the message says why."""
+
+
+# --------------------------------------------------------------------------------------------------
+@dataclass
+class ProbeRecord:
+    name: str
+    type: str
+    columns: list[str]
+    units: list[str]
+    config: dict
+    data: np.ndarray  # (n_samples, 1 + n_columns): time first
+
+    @property
+    def t(self):
+        return self.data[:, 0]
+
+    def column(self, name):
+        return self.data[:, self.columns.index(name)]
+
+
+@dataclass
+class RunFile:
+    path: Path
+    attrs: dict
+    experiment: dict
+    meta: dict  # /meta/<key> -> attrs
+    probes: dict[str, ProbeRecord]
+
+
+def _decode(v):
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.ndarray) and v.ndim == 0:
+        return v.item()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def read_run(path) -> RunFile:
+    """Read the attributes, experiment, meta data and every probe of a run file."""
+    import h5py
+
+    path = Path(path)
+    if not path.exists():
+        raise RunAnalysisError(f"run file {path} does not exist")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as exc:
+        raise RunAnalysisError(f"{path} is not a readable HDF5 run file ({exc})") from None
+    with f:
+        attrs = {k: _decode(v) for k, v in f.attrs.items()}
+        try:
+            experiment = json.loads(attrs.get("experiment") or "{}")
+        except json.JSONDecodeError:
+            experiment = {}
+        meta = {}
+        if "meta" in f:
+            for key, g in f["meta"].items():
+                meta[key] = {k: _decode(v) for k, v in g.attrs.items()}
+        if isinstance(attrs.get("meta"), str):
+            try:
+                extra = json.loads(attrs["meta"])
+                if isinstance(extra, dict):
+                    meta["file"] = extra
+            except json.JSONDecodeError:
+                pass
+        probes = {}
+        if "probes" in f:
+            for name, ds in f["probes"].items():
+                cols = json.loads(_decode(ds.attrs.get("columns", "[]")))
+                units = json.loads(_decode(ds.attrs.get("units", "[]"))) if "units" in ds.attrs else []
+                try:
+                    cfg = json.loads(_decode(ds.attrs.get("config", "{}")))
+                except json.JSONDecodeError:
+                    cfg = {}
+                probes[name] = ProbeRecord(name, str(_decode(ds.attrs.get("type", ""))), cols, units,
+                                           cfg, ds[...])
+    return RunFile(path, attrs, experiment, meta, probes)
+
+
+# --------------------------------------------------------------------------------------------------
+@dataclass
+class GaugeAnalysis:
+    """Zero-crossing and harmonic analysis of one elevation record (m, s)."""
+
+    probe: str
+    column: str
+    x: float | None  # gauge position parsed from the column name (m)
+    waves: ZeroCrossingResult
+    used: tuple[int, int]  # waves (1-based, inclusive) of the means and harmonics
+    mean_height: float
+    mean_period: float
+    harmonics: HarmonicResult | None
+    harmonic_period: float | None
+    note: str = ""
+
+
+@dataclass
+class OvertoppingAnalysis:
+    """Mean and per-wave overtopping of one overtopping probe (m³/m, m³/s per m)."""
+
+    probe: str
+    total_volume: float
+    t_first: float | None
+    wave_times: np.ndarray | None
+    boundaries: str  # how the wave boundaries were obtained
+    stats: OvertoppingStatistics | None
+    Q: float
+    mu: float | None
+    window: tuple[float, float] | None
+    eurotop_mean: float | None
+    eurotop_design: float | None
+    eurotop_inputs: dict = field(default_factory=dict)
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass
+class WallForceSummary:
+    probe: str
+    peak_normal_force: float  # N/m
+    peak_time: float  # s
+    peak_moment: float  # N m/m (largest |M|, with its sign)
+    mean_normal_force: float  # N/m over the record
+
+
+@dataclass
+class RunAnalysis:
+    path: str
+    status: str
+    time: float
+    n1: int
+    n2: int
+    inputs: dict  # name -> (value, source)
+    gauges: list[GaugeAnalysis]
+    overtopping: list[OvertoppingAnalysis]
+    wall_forces: list[WallForceSummary]
+    notes: list[str]
+
+    def to_dict(self) -> dict:
+        """A JSON-serialisable view of the results."""
+        def conv(o):
+            if isinstance(o, np.ndarray):
+                return o.tolist()
+            if isinstance(o, (np.floating, np.integer)):
+                return o.item()
+            if isinstance(o, dict):
+                return {str(k): conv(v) for k, v in o.items()}
+            if isinstance(o, (list, tuple)):
+                return [conv(v) for v in o]
+            if isinstance(o, float) and not math.isfinite(o):
+                return None
+            return o
+
+        d = asdict(self)
+        for g, src in zip(d["gauges"], self.gauges):
+            g["waves"] = {"heights": src.waves.heights, "periods": src.waves.periods,
+                          "crossing_times": src.waves.crossing_times}
+            if src.harmonics is not None:
+                h = src.harmonics
+                g["harmonics"] = {"frequencies": h.frequencies, "amplitudes": h.amplitudes,
+                                  "phases": h.phases, "mean": h.mean, "t_start": h.t_start,
+                                  "t_end": h.t_end, "n_periods": h.n_periods}
+        return conv(d)
+
+    def report(self) -> str:
+        return _report(self)
+
+    def __str__(self):
+        return self.report()
+
+
+# --------------------------------------------------------------------------------------------------
+_PERIOD_KEYS = ("period", "wave_period", "T")
+_HEIGHT_KEYS = ("height", "wave_height", "target_height", "H")
+_COT_KEYS = ("cot_alpha", "cotalpha", "slope_cot")
+_RC_KEYS = ("Rc", "rc", "crest_freeboard", "freeboard")
+
+
+def _find_key(sources, keys):
+    """First positive number under one of ``keys`` in the (label, dict) sources."""
+    for label, d in sources:
+        if not isinstance(d, dict):
+            continue
+        for k in keys:
+            v = d.get(k)
+            if isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v):
+                return float(v), f"{label}.{k}"
+    return None, None
+
+
+def _wave_sources(run: RunFile):
+    out = []
+    for k, wm in enumerate(run.experiment.get("wavemakers") or []):
+        out.append((f"experiment wavemakers.{k}", wm))
+    for key in sorted(run.meta):
+        out.append((f"/meta/{key}", run.meta[key]))
+    return out
+
+
+_X_RE = re.compile(r"eta[_\-]?x?[_=]?(-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?)")
+
+
+def _gauge_x(column):
+    m = _X_RE.match(column)
+    return float(m.group(1)) if m else None
+
+
+def _threshold_time(t, v, thr):
+    above = np.flatnonzero(v > thr)
+    if above.size == 0:
+        return None
+    i = int(above[0])
+    if i == 0:
+        return float(t[0])
+    v0, v1 = v[i - 1], v[i]
+    return float(t[i - 1] + (t[i] - t[i - 1]) * (thr - v0) / (v1 - v0))
+
+
+def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics):
+    waves = zero_crossing(t, eta, "up")
+    n = waves.n_waves
+    note = ""
+    if n == 0:
+        return GaugeAnalysis(probe, column, _gauge_x(column), waves, (0, 0), float("nan"), float("nan"),
+                             None, None, "no complete wave (fewer than two zero up-crossings)")
+    if n >= n2:
+        a, b = n1, n2
+    else:
+        a, b = 1, n
+        note = f"only {n} complete waves (< n2 = {n2}): means over waves 1..{n}"
+    H = float(np.mean(waves.heights[a - 1:b]))
+    T = float(np.mean(waves.periods[a - 1:b]))
+    Th = period or T
+    harm = None
+    t0 = float(waves.crossing_times[a - 1])
+    available = int(np.floor((t[-1] - t0) / Th * (1 + 1e-9)))
+    n_per = min(b - a + 1, available)
+    if n_per >= 1:
+        try:
+            harm = harmonic_amplitudes(t, eta, Th, n_harmonics=n_harmonics, t_start=t0, n_periods=n_per)
+        except ValueError as exc:
+            note = (note + "; " if note else "") + f"no harmonic analysis: {exc}"
+    return GaugeAnalysis(probe, column, _gauge_x(column), waves, (a, b), H, T, harm, Th if harm else None,
+                         note)
+
+
+def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, height: float | None = None,
+                wave_times=None, hm0: float | None = None, cot_alpha: float | None = None,
+                rc: float | None = None, lead: float = 0.25, threshold: float | None = None,
+                n_harmonics: int = 4, g: float = G, verbose: bool = False) -> RunAnalysis:
+    """Analyse the gauges, overtopping and wall-force probes of a run file (see the module doc).
+
+    Parameters
+    ----------
+    path : the run's HDF5 file.
+    n1, n2 : first and last wave (1-based, inclusive) of the statistics (the paper: 2 and 6).
+    period : wave period T (s); height : reference wave height H (m) of μ = Q/(H√(gH)).
+    wave_times : explicit wave boundaries (s), N + 1 increasing times for N waves, instead of
+        t_first + (j - lead) T.
+    hm0, cot_alpha, rc : EurOtop inputs: spectral height at the toe Hm0 (m, default H), cotangent
+        of the seaward slope (-), crest freeboard Rc (m).
+    lead : how far (in periods, -) the first wave starts before the first overtopping event.
+    threshold : cumulative volume (m³/m) that marks the first overtopping event; default dx²/2.
+    n_harmonics : number of harmonics of the gauge analysis (fundamental included).
+    verbose : print the report.
+    """
+    n1, n2 = int(n1), int(n2)
+    if not 1 <= n1 <= n2:
+        raise RunAnalysisError(f"waves: need 1 <= n1 <= n2, got n1 = {n1}, n2 = {n2}")
+    for label, v in (("period", period), ("height", height), ("hm0", hm0), ("cot_alpha", cot_alpha)):
+        if v is not None and not v > 0:
+            raise RunAnalysisError(f"{label} must be > 0, got {v}")
+    if rc is not None and rc < 0:
+        raise RunAnalysisError(f"rc (crest freeboard) must be >= 0 m for EurOtop, got {rc}")
+    if not 0.0 <= lead < 1.0:
+        raise RunAnalysisError(f"lead must be in [0, 1) periods, got {lead}")
+    run = read_run(path)
+    notes = []
+    inputs = {}
+    status = str(run.attrs.get("status", "unknown"))
+    if status != "completed":
+        notes.append(f"run status is {status!r}: the record may be incomplete")
+
+    sources = _wave_sources(run)
+    T, T_src = (float(period), "option") if period is not None else _find_key(sources, _PERIOD_KEYS)
+    H, H_src = (float(height), "option") if height is not None else _find_key(sources, _HEIGHT_KEYS)
+
+    # ---- gauges ----------------------------------------------------------------------------------
+    gauges = []
+    for name, pr in sorted(run.probes.items()):
+        for k, col in enumerate(pr.columns):
+            if k == 0 or not col.startswith("eta"):
+                continue
+            t, eta = pr.t, pr.data[:, k]
+            ok = np.isfinite(eta)
+            if ok.sum() < 3:
+                notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
+                continue
+            try:
+                gauges.append(_analyse_gauge(name, col, t[ok], eta[ok], n1, n2, T, n_harmonics))
+            except ValueError as exc:
+                notes.append(f"gauge {name}/{col}: {exc}")
+    first_gauge = next((gg for gg in gauges if gg.waves.n_waves > 0), None)
+    if T is None and first_gauge is not None:
+        T, T_src = first_gauge.mean_period, f"mean zero-crossing period of {first_gauge.probe}/{first_gauge.column}"
+    if H is None and first_gauge is not None:
+        H, H_src = first_gauge.mean_height, f"mean zero-crossing height of {first_gauge.probe}/{first_gauge.column}"
+    inputs["T"] = (T, T_src)
+    inputs["H"] = (H, H_src)
+
+    # ---- overtopping -----------------------------------------------------------------------------
+    meta_sources = [(f"/meta/{k}", v) for k, v in sorted(run.meta.items())]
+    cot, cot_src = (float(cot_alpha), "option") if cot_alpha is not None else _find_key(meta_sources, _COT_KEYS)
+    Hm0, Hm0_src = (float(hm0), "option") if hm0 is not None else (H, "H (regular waves)" if H else None)
+    dx = float(run.attrs.get("dx", float("nan")))
+    dim = int(run.attrs.get("dim", 2))
+    swl = run.attrs.get("still_water_level")
+    overtopping = []
+    wt_user = None
+    if wave_times is not None:
+        wt_user = np.asarray(wave_times, float)
+        if wt_user.ndim != 1 or wt_user.size < 2 or np.any(np.diff(wt_user) <= 0):
+            raise RunAnalysisError("wave_times must be >= 2 strictly increasing times (s)")
+    for name, pr in sorted(run.probes.items()):
+        if pr.type != "overtopping" and "cumulative_volume" not in pr.columns:
+            continue
+        overtopping.append(_analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
+                                                Hm0, Hm0_src, cot, cot_src, rc, swl, meta_sources))
+    if cot is not None:
+        inputs["cot_alpha"] = (cot, cot_src)
+    if Hm0 is not None:
+        inputs["Hm0"] = (Hm0, Hm0_src)
+
+    # ---- wall forces -----------------------------------------------------------------------------
+    walls = []
+    for name, pr in sorted(run.probes.items()):
+        if pr.type != "wall_force" or pr.data.shape[0] == 0:
+            continue
+        fn = pr.column("normal_force")
+        m = pr.column("moment")
+        i = int(np.nanargmax(fn))
+        j = int(np.nanargmax(np.abs(m)))
+        walls.append(WallForceSummary(name, float(fn[i]), float(pr.t[i]), float(m[j]), float(np.nanmean(fn))))
+
+    if not gauges and not overtopping and not walls:
+        notes.append("no gauge (eta* columns), overtopping or wall_force probe in the file")
+    result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
+                         gauges, overtopping, walls, notes)
+    if verbose:
+        print(result.report())
+    return result
+
+
+def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
+                         cot_src, rc, swl, meta_sources):
+    t = pr.t
+    v = pr.column("cumulative_volume")
+    notes = []
+    if t.size < 2:
+        raise RunAnalysisError(f"overtopping probe {pr.name}: fewer than 2 samples in the file")
+    total = float(v[-1])
+    thr = threshold if threshold is not None else (0.5 * dx**dim if math.isfinite(dx) else 1e-12)
+    t_first = _threshold_time(t, v, thr)
+    wave_times, how = None, ""
+    if wt_user is not None:
+        wave_times, how = wt_user, "given wave times"
+    elif t_first is not None and T:
+        t0 = t_first - lead * T
+        if t0 < t[0]:
+            notes.append(f"the first wave would start at t = {t0:.4g} s, before the record: started at "
+                         f"{t[0]:.4g} s")
+            t0 = float(t[0])
+        n_avail = int(np.floor((t[-1] - t0) / T * (1 + 1e-9)))
+        if n_avail >= 1:
+            wave_times = t0 + T * np.arange(n_avail + 1)
+            how = f"t_first + (j - {lead:g}) T, T = {T:.4g} s"
+    stats = None
+    window = None
+    mu = None
+    Q = float("nan")
+    if t_first is None:
+        notes.append(f"no overtopping: the cumulative volume never exceeds {thr:.3g} m^3/m")
+        Q = 0.0
+        mu = 0.0 if H else None
+    elif wave_times is None:
+        notes.append("no wave period known (give --period): Q over the whole record after the first event")
+        Q = mean_discharge(t, v, t_first, float(t[-1])) if t[-1] > t_first else 0.0
+        window = (t_first, float(t[-1]))
+    else:
+        n_waves = wave_times.size - 1
+        if n2 > n_waves:
+            raise RunAnalysisError(
+                f"overtopping probe {pr.name}: the record holds {n_waves} waves ({how}, first overtopping "
+                f"at t = {t_first:.4g} s, record ends at {t[-1]:.4g} s), fewer than n2 = {n2}: lower --n2 "
+                f"or run longer")
+        window = (float(wave_times[n1 - 1]), float(wave_times[n2]))
+        if window[0] < t[0] or window[1] > t[-1]:
+            raise RunAnalysisError(f"overtopping probe {pr.name}: waves {n1}..{n2} span t = {window[0]:.4g}.."
+                                   f"{window[1]:.4g} s, outside the record {t[0]:.4g}..{t[-1]:.4g} s: "
+                                   f"check --wave-times or --n1/--n2")
+        Q = mean_discharge(t, v, *window)
+        if H:
+            stats = per_wave_statistics(t, v, wave_times, n1, n2, H, g=g)
+            mu = stats.mu
+        else:
+            notes.append("no wave height known (give --height): mu, sigma not computed")
+    # EurOtop band
+    euro = {}
+    e_mean = e_design = None
+    Rc, Rc_src = (float(rc), "option") if rc is not None else _find_key(meta_sources, _RC_KEYS)
+    if Rc is None:
+        y_min = pr.config.get("y_min")
+        if y_min is not None and swl is not None:
+            Rc, Rc_src = float(y_min) - float(swl), f"probe y_min {y_min:g} m - still-water level {float(swl):g} m"
+    missing = [n for n, val in (("Hm0 (--hm0 or --height)", Hm0), ("T (--period)", T),
+                                ("cot alpha (--cot-alpha)", cot), ("Rc (--rc)", Rc)) if val is None]
+    if missing:
+        notes.append("EurOtop band not computed: missing " + ", ".join(missing))
+    elif Rc < 0:
+        notes.append(f"EurOtop band not computed: Rc = {Rc:.4g} m < 0")
+    else:
+        e_mean = eurotop_smooth_slope(Hm0, T, cot, Rc, coefficients="mean", g=g)
+        e_design = eurotop_smooth_slope(Hm0, T, cot, Rc, coefficients="design", g=g)
+        euro = {"Hm0": (Hm0, Hm0_src), "Tm10": (T, "T"), "cot_alpha": (cot, cot_src), "Rc": (Rc, Rc_src)}
+    return OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window,
+                               e_mean, e_design, euro, notes)
+
+
+# --------------------------------------------------------------------------------------------------
+def _f(v, fmt=".4g"):
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "--"
+    return format(v, fmt)
+
+
+def _report(r: RunAnalysis) -> str:
+    out = [f"run {r.path}: status {r.status}, t = {_f(r.time)} s; waves n1..n2 = {r.n1}..{r.n2}"]
+    for key, (val, src) in r.inputs.items():
+        unit = {"T": "s", "H": "m", "Hm0": "m", "cot_alpha": ""}.get(key, "")
+        out.append(f"  {key} = {_f(val)} {unit}".rstrip() + (f"  ({src})" if src else "  (unknown)"))
+    if r.gauges:
+        out.append("")
+        out.append("gauges (zero up-crossing; harmonic amplitudes a1..an in m)")
+        for gg in r.gauges:
+            head = f"  {gg.probe}/{gg.column}"
+            if gg.waves.n_waves == 0:
+                out.append(f"{head}: {gg.note}")
+                continue
+            line = (f"{head}: {gg.waves.n_waves} waves; waves {gg.used[0]}..{gg.used[1]}: "
+                    f"H = {gg.mean_height:.4g} m, T = {gg.mean_period:.4g} s")
+            if gg.harmonics is not None:
+                amps = ", ".join(f"{a:.4g}" for a in gg.harmonics.amplitudes)
+                line += f"; a = [{amps}] over {gg.harmonics.n_periods} x {gg.harmonic_period:.4g} s"
+            out.append(line)
+            out.append("      H_i = [" + ", ".join(f"{h:.3g}" for h in gg.waves.heights) + "] m")
+            out.append("      T_i = [" + ", ".join(f"{p:.3g}" for p in gg.waves.periods) + "] s")
+            if gg.note:
+                out.append(f"      note: {gg.note}")
+    for ov in r.overtopping:
+        out.append("")
+        out.append(f"overtopping {ov.probe}: total volume {ov.total_volume:.4g} m^3/m"
+                   + (f", first event at t = {ov.t_first:.4g} s" if ov.t_first is not None else ""))
+        if ov.window is not None:
+            out.append(f"  waves {r.n1}..{r.n2}: t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s ({ov.boundaries})")
+        out.append(f"  Q = {ov.Q:.4g} m^3/s/m = {ov.Q * 1e3:.4g} l/s/m")
+        if ov.stats is not None:
+            st = ov.stats
+            out.append(f"  mu = Q/(H sqrt(gH)) = {st.mu:.4g}, sigma = {st.sigma:.4g}, sigma/mu = {st.cv * 100:.3g} %")
+            out.append("  per wave V_i = [" + ", ".join(f"{x:.4g}" for x in st.volumes) + "] m^3/m, mu_i = ["
+                       + ", ".join(f"{x:.4g}" for x in st.mu_i) + "]")
+        if ov.eurotop_mean is not None:
+            ins = ", ".join(f"{k} = {v[0]:.4g}" for k, v in ov.eurotop_inputs.items())
+            out.append(f"  EurOtop 2018 smooth slope (indicative; irregular-wave formula): mean "
+                       f"{ov.eurotop_mean * 1e3:.4g} l/s/m, design {ov.eurotop_design * 1e3:.4g} l/s/m ({ins})")
+            if ov.Q > 0 and ov.eurotop_mean > 0:
+                out.append(f"  simulated / EurOtop mean = {ov.Q / ov.eurotop_mean:.3g}")
+        for n in ov.notes:
+            out.append(f"  note: {n}")
+    if r.wall_forces:
+        out.append("")
+        for w in r.wall_forces:
+            out.append(f"wall force {w.probe}: peak {w.peak_normal_force:.4g} N/m at t = {w.peak_time:.4g} s, "
+                       f"mean {w.mean_normal_force:.4g} N/m, largest moment {w.peak_moment:.4g} N m/m")
+    for n in r.notes:
+        out.append(f"note: {n}")
+    return "\n".join(out)

@@ -1,0 +1,155 @@
+"""Plugin discovery through entry points: built-ins are registered like third parties, a third-party
+package adds a kernel, clashes and broken plugins are reported with the distribution's name."""
+import os
+import subprocess
+import sys
+import types
+
+import pytest
+
+from sphframe.interfaces import Kernel, PluginConfig
+from sphframe.registry import PluginError, Registry, _register_module, build_registry, hookimpl
+
+
+def test_builtins_come_from_the_sphframe_distribution(registry):
+    for family, names in {"kernel": {"quadratic", "cubic_spline", "wendland_c2"},
+                          "viscosity": {"artificial", "laminar", "sps"},
+                          "boundary": {"repulsive", "dynamic"},
+                          "integrator": {"predictor_corrector", "symplectic"}}.items():
+        assert names <= set(registry.names(family))
+        for n in names:
+            assert registry.plugins[family][n].source.startswith("sphframe ")
+
+
+def test_third_party_package_is_discovered(registry):
+    info = registry.plugins["kernel"].get("lucy")
+    assert info is not None, "install it: pip install -e tests/demo_plugin_dist"
+    assert info.source.startswith("sphframe-demo-plugin")
+
+
+def test_plugins_command_lists_it_with_source_and_fields():
+    out = subprocess.run([sys.executable, "-m", "sphframe.cli", "plugins"], capture_output=True, text=True)
+    assert out.returncode == 0
+    assert "lucy" in out.stdout and "sphframe-demo-plugin" in out.stdout
+    assert "cs: Smagorinsky constant" in out.stdout and "[default 0.12]" in out.stdout
+
+
+def test_autoload_can_be_disabled():
+    env = dict(os.environ, SPHFRAME_DISABLE_PLUGIN_AUTOLOAD="1")
+    out = subprocess.run([sys.executable, "-m", "sphframe.cli", "plugins"], capture_output=True,
+                         text=True, env=env)
+    assert out.returncode == 0 and "quadratic" in out.stdout and "lucy" not in out.stdout
+
+
+def _fake_plugin_module(name, cls):
+    mod = types.ModuleType(name)
+
+    @hookimpl
+    def sphframe_register(registry):
+        registry.register(cls)
+
+    mod.sphframe_register = sphframe_register
+    return mod
+
+
+def test_duplicate_name_is_reported_with_both_distributions():
+    import pluggy
+    from typing import Literal
+
+    from sphframe.registry import _Specs
+
+    class QConfig(PluginConfig):
+        type: Literal["quadratic"] = "quadratic"
+
+    class Impostor(Kernel):
+        type_name = "quadratic"
+        Config = QConfig
+
+        def sigma(self, dim):
+            return 1.0
+
+        def shape_functions(self):
+            raise NotImplementedError
+
+    reg = build_registry(autoload=False)
+    pm = pluggy.PluginManager("sphframe")
+    pm.add_hookspecs(_Specs)
+    _register_module(pm, reg, _fake_plugin_module("impostor_mod", Impostor), "evil-physics 6.6")
+    assert reg.get("kernel", "quadratic") is not Impostor  # the first one stays
+    assert any("evil-physics 6.6" in p and "sphframe" in p and "quadratic" in p for p in reg.problems)
+
+
+def test_broken_plugin_does_not_stop_the_others():
+    import pluggy
+
+    from sphframe.registry import _Specs
+
+    mod = types.ModuleType("broken_mod")
+
+    @hookimpl
+    def sphframe_register(registry):
+        raise RuntimeError("boom")
+
+    mod.sphframe_register = sphframe_register
+    reg = Registry()
+    pm = pluggy.PluginManager("sphframe")
+    pm.add_hookspecs(_Specs)
+    _register_module(pm, reg, mod, "broken-dist 0.1")
+    import sphframe_plugins.kernels as good
+
+    _register_module(pm, reg, good, "sphframe 0.1.0")
+    assert "quadratic" in reg.names("kernel")
+    assert any("broken-dist 0.1" in p and "boom" in p for p in reg.problems)
+
+
+def test_a_misspelt_hook_is_reported():
+    import pluggy
+
+    from sphframe.registry import _Specs
+
+    mod = types.ModuleType("typo_mod")
+
+    @hookimpl
+    def sphframe_registr(registry):  # typo
+        pass
+
+    mod.sphframe_registr = sphframe_registr
+    reg = Registry()
+    pm = pluggy.PluginManager("sphframe")
+    pm.add_hookspecs(_Specs)
+    _register_module(pm, reg, mod, "typo-dist 1.0")
+    assert any("typo-dist 1.0" in p for p in reg.problems)
+
+
+def test_config_model_must_carry_the_type_tag():
+    class BadConfig(PluginConfig):
+        pass
+
+    class Bad(Kernel):
+        type_name = "bad"
+        Config = BadConfig
+
+        def sigma(self, dim):
+            return 1.0
+
+        def shape_functions(self):
+            raise NotImplementedError
+
+    with pytest.raises(PluginError, match="Literal\\['bad'\\]"):
+        Registry().register(Bad)
+
+
+def test_third_party_kernel_runs_an_experiment(tmp_path):
+    """The demo package's kernel drives a short still-water run through the ordinary config path."""
+    from sphframe.config import make_experiment
+    from sphframe.simulation import Simulation
+
+    exp = make_experiment(name="lucy", dx=0.02, kernel={"type": "lucy"}, viscosity={"type": "artificial"},
+                          boundary={"type": "dynamic"},
+                          scene=[{"type": "tank", "lower": [0, 0], "upper": [0.2, 0.3]},
+                                 {"type": "fluid_block", "lower": [0, 0], "upper": [0.2, 0.2]}],
+                          time={"end": 0.02}, output={"path": str(tmp_path / "lucy.h5")})
+    sim = Simulation(exp)
+    result = sim.run()
+    assert result.status == "completed" and result.steps > 10
+    assert type(sim.kernel).__module__ == "sphframe_demo_plugin"
