@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from .context import BuildContext
+from .neighbours import row_spans
 from .particles import FLUID
 
 
@@ -56,20 +57,6 @@ def tait(ctx: BuildContext):
         return c0 * x**half_gm1
 
     return pressure, sound
-
-
-@njit(inline="always")
-def row_span(cell_start, shape, c, oy, oz):
-    """Index range in ``order`` of the 3-cell row at offset (oy, oz) around cell c (x-1..x+1)."""
-    nx = shape[0]
-    ny = shape[1]
-    cx = c % nx
-    cy = (c // nx) % ny + oy
-    cz = c // (nx * ny) + oz
-    if cy < 0 or cy >= ny or cz < 0 or cz >= shape[2]:
-        return 0, 0
-    row = (cz * ny + cy) * nx
-    return cell_start[row + max(cx - 1, 0)], cell_start[row + min(cx + 1, nx - 1) + 1]
 
 
 def _key(plugin):
@@ -160,8 +147,9 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                 c = cell_of[i]
                 for oz in range(ZLO, ZHI):
                     for oy in range(-1, 2):
-                        k0, k1 = row_span(cell_start, shape, c, oy, oz)
-                        for k in range(k0, k1):
+                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz)
+                        for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
+                            k = kk if kk < a1 else kk - a1 + b0
                             j = order[k]
                             if j == i:
                                 continue
@@ -217,8 +205,9 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                 c = cell_of[i]
                 for oz in range(ZLO, ZHI):
                     for oy in range(-1, 2):
-                        k0, k1 = row_span(cell_start, shape, c, oy, oz)
-                        for k in range(k0, k1):
+                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz)
+                        for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
+                            k = kk if kk < a1 else kk - a1 + b0
                             j = order[k]
                             if j == i:
                                 continue
@@ -352,8 +341,9 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
             c = cell_of[i]
             for oz in range(ZLO, ZHI):
                 for oy in range(-1, 2):
-                    k0, k1 = row_span(cell_start, shape, c, oy, oz)
-                    for k in range(k0, k1):
+                    a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz)
+                    for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
+                        k = kk if kk < a1 else kk - a1 + b0
                         j = order[k]
                         if j == i or (kind[j] != FLUID and not FLUID_LIKE):
                             continue

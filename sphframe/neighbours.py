@@ -2,9 +2,13 @@
 
 The domain is cut into square (cubic) cells of side >= the kernel support (2h).  ``bin_particles``
 counting-sorts particle indices by cell in O(N): ``order[cell_start[c]:cell_start[c+1]]`` are the
-particles of cell c.  Cells are numbered x fastest, so the three cells of a row are one contiguous
-span of ``order`` -- a 2D neighbour visit is three spans, 3D nine.  Particle memory itself is
-re-sorted by cell every few steps (``permute``) so that those spans read nearly contiguous memory.
+particles of cell c.
+
+Cells are numbered in vertical strips ("tiles") ``tile`` cells wide: x fastest inside a strip, then
+y, then z, then the next strip.  The three cells of a row of the 3x3(x3) stencil are therefore one
+contiguous span of ``order`` (two where the row crosses a strip edge), and the rows above and below
+lie only ``tile`` cells away -- so after particle memory is re-sorted by cell (every few steps,
+``Permuter``) a particle's neighbours sit close together in memory whatever the domain's length.
 """
 from __future__ import annotations
 
@@ -14,28 +18,73 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+TILE = 8  # strip width in cells
+
 
 @dataclass
 class CellGrid:
     lower: np.ndarray  # (3,) lower corner (m); z = 0 in 2D
     cell: float  # cell side (m)
-    shape: np.ndarray  # (3,) int64 cells per axis; 1 for unused axes
+    shape: np.ndarray  # (4,) int64: cells along x, y, z (1 for unused axes) and the strip width
 
     @classmethod
-    def cover(cls, lower, upper, cell: float) -> "CellGrid":
+    def cover(cls, lower, upper, cell: float, tile: int | None = None) -> "CellGrid":
         lower = np.asarray(lower, float)
         upper = np.asarray(upper, float)
         dim = len(lower)
         lo = np.zeros(3)
-        shape = np.ones(3, np.int64)
+        shape = np.ones(4, np.int64)
         lo[:dim] = lower
         for d in range(dim):
             shape[d] = max(1, int(math.ceil((upper[d] - lower[d]) / cell)))
+        shape[3] = max(3, min(int(tile or TILE), int(shape[0])))
         return cls(lo, float(cell), shape)
 
     @property
     def n_cells(self) -> int:
-        return int(np.prod(self.shape))
+        """Cell ids in use (the last strip is padded to the full width)."""
+        nx, ny, nz, tx = (int(v) for v in self.shape)
+        return -(-nx // tx) * tx * ny * nz
+
+
+@njit(inline="always")
+def cell_id(cx, cy, cz, shape):
+    ny = shape[1]
+    nz = shape[2]
+    tx = shape[3]
+    return (((cx // tx) * nz + cz) * ny + cy) * tx + cx % tx
+
+
+@njit(inline="always")
+def cell_coords(c, shape):
+    ny = shape[1]
+    nz = shape[2]
+    tx = shape[3]
+    lx = c % tx
+    rest = c // tx
+    cy = rest % ny
+    rest = rest // ny
+    cz = rest % nz
+    return (rest // nz) * tx + lx, cy, cz
+
+
+@njit(inline="always")
+def row_spans(cell_start, shape, c, oy, oz):
+    """Index ranges (a0, a1, b0, b1) in ``order`` of the cells x-1..x+1 of the row at offset
+    (oy, oz) from cell c; the second range is empty unless the row crosses a strip edge."""
+    cx, cy, cz = cell_coords(c, shape)
+    cy += oy
+    cz += oz
+    if cy < 0 or cy >= shape[1] or cz < 0 or cz >= shape[2]:
+        return 0, 0, 0, 0
+    tx = shape[3]
+    x0 = cx - 1 if cx > 0 else 0
+    x1 = cx + 1 if cx + 1 < shape[0] else shape[0] - 1
+    if x0 // tx == x1 // tx:
+        return cell_start[cell_id(x0, cy, cz, shape)], cell_start[cell_id(x1, cy, cz, shape) + 1], 0, 0
+    edge = (x0 // tx) * tx + tx - 1
+    return (cell_start[cell_id(x0, cy, cz, shape)], cell_start[cell_id(edge, cy, cz, shape) + 1],
+            cell_start[cell_id(edge + 1, cy, cz, shape)], cell_start[cell_id(x1, cy, cz, shape) + 1])
 
 
 @njit(cache=True)
@@ -45,6 +94,7 @@ def bin_particles(pos, lower, inv_cell, shape, cell_of, cell_start, fill, order,
     dim = pos.shape[0]
     n = pos.shape[1]
     nx, ny, nz = shape[0], shape[1], shape[2]
+    ncell = cell_start.shape[0] - 1
     cell_start[:] = 0
     n_out = 0
     for i in range(n):
@@ -59,18 +109,43 @@ def bin_particles(pos, lower, inv_cell, shape, cell_of, cell_start, fill, order,
             cy = min(max(cy, 0), ny - 1)
             cz = min(max(cz, 0), nz - 1)
         outside[i] = out
-        c = (cz * ny + cy) * nx + cx
+        c = cell_id(cx, cy, cz, shape)
         cell_of[i] = c
         cell_start[c + 1] += 1
-    for c in range(nx * ny * nz):
+    for c in range(ncell):
         cell_start[c + 1] += cell_start[c]
-    for c in range(nx * ny * nz):
+    for c in range(ncell):
         fill[c] = cell_start[c]
     for i in range(n):  # stable scatter
         c = cell_of[i]
         order[fill[c]] = i
         fill[c] += 1
     return n_out
+
+
+@njit(parallel=True, cache=True)
+def neighbour_counts(pos, order, cell_of, cell_start, shape, radius, out):
+    """Number of other particles within ``radius`` of each particle (uses the cell list; for tests
+    and diagnostics -- the physics loops use the same ``row_spans``)."""
+    dim = pos.shape[0]
+    r2max = radius * radius
+    zlo, zhi = (-1, 2) if dim == 3 else (0, 1)
+    for i in prange(pos.shape[1]):
+        cnt = 0
+        for oz in range(zlo, zhi):
+            for oy in range(-1, 2):
+                a0, a1, b0, b1 = row_spans(cell_start, shape, cell_of[i], oy, oz)
+                for part in range(2):
+                    for k in range(a0 if part == 0 else b0, a1 if part == 0 else b1):
+                        j = order[k]
+                        if j == i:
+                            continue
+                        r2 = 0.0
+                        for d in range(dim):
+                            r2 += (pos[d, i] - pos[d, j]) ** 2
+                        if r2 < r2max:
+                            cnt += 1
+        out[i] = cnt
 
 
 @njit(parallel=True, cache=True)

@@ -1,0 +1,42 @@
+"""The cell list finds exactly the pairs a brute-force search finds, strip edges included."""
+import numpy as np
+import pytest
+
+from sphframe.neighbours import CellGrid, Permuter, bin_particles, neighbour_counts
+
+
+@pytest.mark.parametrize("dim,tile", [(2, 3), (2, 8), (2, 1000), (3, 4)])
+def test_cell_list_matches_brute_force(dim, tile):
+    rng = np.random.default_rng(1)
+    n = 1500 if dim == 2 else 1200
+    lower, upper = np.zeros(dim), np.array([3.0, 1.0, 0.7][:dim])
+    pos = np.ascontiguousarray((rng.random((n, dim)) * (upper - lower) + lower).T)
+    radius = 0.11
+    grid = CellGrid.cover(lower, upper, radius, tile=tile)
+    cell_of = np.zeros(n, np.int64)
+    start = np.zeros(grid.n_cells + 1, np.int64)
+    fill = np.zeros(grid.n_cells, np.int64)
+    order = np.zeros(n, np.int64)
+    outside = np.zeros(n, np.int8)
+    assert bin_particles(pos, grid.lower, 1 / grid.cell, grid.shape, cell_of, start, fill, order, outside) == 0
+    assert sorted(order) == list(range(n))
+    got = np.zeros(n, np.int64)
+    neighbour_counts(pos, order, cell_of, start, grid.shape, radius, got)
+    d2 = ((pos[:, :, None] - pos[:, None, :]) ** 2).sum(axis=0)
+    expect = (d2 < radius**2).sum(axis=1) - 1
+    assert np.array_equal(got, expect)
+    # after permuting memory into cell order, cells are contiguous runs of particles
+    Permuter(n).apply([pos], order)
+    bin_particles(pos, grid.lower, 1 / grid.cell, grid.shape, cell_of, start, fill, order, outside)
+    assert np.array_equal(order, np.arange(n))
+    assert np.all(np.diff(cell_of) >= 0)
+
+
+def test_particles_outside_are_counted_and_clamped():
+    pos = np.array([[0.5, -1.0, 5.0], [0.5, 0.5, 0.5]])
+    grid = CellGrid.cover([0, 0], [1, 1], 0.25)
+    n = 3
+    args = (np.zeros(n, np.int64), np.zeros(grid.n_cells + 1, np.int64), np.zeros(grid.n_cells, np.int64),
+            np.zeros(n, np.int64), np.zeros(n, np.int8))
+    assert bin_particles(pos, grid.lower, 4.0, grid.shape, *args) == 2
+    assert list(args[4]) == [0, 1, 1]
