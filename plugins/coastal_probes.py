@@ -32,10 +32,6 @@ class _ProbeConfig(PluginConfig):
     interval: float = Field(0.01, gt=0.0, description="sampling interval (s)")
 
 
-def _vertical(sim) -> int:
-    return sim.ctx.dim - 1
-
-
 # ==================================================================================================
 # overtopping
 # ==================================================================================================
@@ -142,9 +138,12 @@ class Overtopping(Probe):
         return ["cumulative_volume", "particles_crossed", "rate", "seaward_crossings"]
 
     def units(self):
+        if getattr(self, "_dim", 2) == 3:
+            return ["m^3", "-", "m^3/s", "-"]
         return ["m^3/m", "-", "m^3/s/m", "-"]
 
     def setup(self, sim):
+        self._dim = int(sim.ctx.dim)
         s = sim.state
         n_ids = int(s.pid.max()) + 1 if s.pid.size else 0
         self._side = np.zeros(n_ids, np.int8)
@@ -482,9 +481,11 @@ class Monitor(Probe):
                 "rho_min", "rho_max"]
 
     def units(self):
-        return ["-", "-", "-", "kg/m", "m/s", "-", "kg/m^3", "kg/m^3"]
+        mass = "kg" if getattr(self, "_dim", 2) == 3 else "kg/m"
+        return ["-", "-", "-", mass, "m/s", "-", "kg/m^3", "kg/m^3"]
 
     def setup(self, sim):
+        self._dim = int(sim.ctx.dim)
         self._c0 = float(sim.ctx.c0)
 
     def sample(self, sim):

@@ -63,7 +63,7 @@ class _Probe:
         return self._units
 
 
-def write_run(path, experiment=None, meta=None, snapshots=True):
+def write_run(path, experiment=None, meta=None, snapshots=True, section=30.0, y_min=CREST, swl=SWL):
     """A run file in the layout of sphframe.output, with known records."""
     w = OutputWriter(path, overwrite=True)
     # particles: a fluid block, a wall below it, a paddle at its left
@@ -77,14 +77,14 @@ def write_run(path, experiment=None, meta=None, snapshots=True):
     exp = experiment if experiment is not None else {
         "name": "synthetic", "dx": DX, "wavemakers": [{"type": "piston", "period": T, "height": H}]}
     w.write_header(json.dumps(exp), {"sphframe": "test"},
-                   dict(dim=2, dx=DX, still_water_level=SWL, rho0=1000.0),
+                   dict(dim=2, dx=DX, still_water_level=swl, rho0=1000.0),
                    {"pid": np.arange(n), "kind": kind, "mass": np.ones(n)})
     for key, values in (meta or {}).items():
         w.write_meta(key, values)
     gauge = _Probe("gauges", "gauge", ["eta_x9.5", "eta_x10.0"], ["m", "m"])
     over = _Probe("crest", "overtopping", ["cumulative_volume", "particles_crossed", "rate",
                                            "seaward_crossings"], ["m^3/m", "-", "m^3/s/m", "-"],
-                  x=30.0, y_min=CREST)
+                  x=section, y_min=y_min)
     for p in (gauge, over):
         w.add_probe(p)
     t = np.arange(int(round(END / DT)) + 1) * DT
@@ -188,6 +188,28 @@ def test_inputs_from_meta_and_fallbacks(tmp_path):
     ov2 = r2.overtopping[0]
     assert ov2.mu == pytest.approx(ov2.Q / (H * math.sqrt(G * H)), rel=1e-12)
     assert ov2.eurotop_mean == pytest.approx(eurotop_smooth_slope(0.5, T, 1.5, 0.5), rel=1e-12)
+
+
+def test_structure_from_the_flume_scene(tmp_path):
+    """Case 3.1 configuration 1: 1:10 slope to ds = 0.75 m, 1:3 face to Rc = 0.5 m, then the crest."""
+    flume = {"type": "flume", "still_water_level": 3.0,
+             "segments": [{"type": "flat", "length": 2.0}, {"type": "slope", "ratio": 10, "to_depth": 0.75},
+                          {"type": "slope", "ratio": 3, "to_freeboard": 0.5},
+                          {"type": "flat", "length": 1.0, "label": "crest"}]}
+    exp = {"name": "saville", "scene": [flume], "wavemakers": [{"type": "piston", "period": T, "height": H}]}
+    crest_x = 2.0 + 22.5 + 3.75
+    path = write_run(tmp_path / "flume.h5", experiment=exp, snapshots=False, section=crest_x + 0.1,
+                     y_min=None, swl=3.0)
+    (ov,) = analyse_run(path).overtopping
+    assert ov.eurotop_inputs["cot_alpha"][0] == pytest.approx(3.0, rel=1e-12)
+    assert ov.eurotop_inputs["Rc"][0] == pytest.approx(0.5, rel=1e-12)
+    assert ov.eurotop_mean == pytest.approx(eurotop_smooth_slope(H, T, 3.0, 0.5), rel=1e-12)
+    vertical = dict(flume, segments=[{"type": "flat", "length": 2.0}, {"type": "vertical", "height": 3.5},
+                                     {"type": "flat", "length": 1.0}])
+    path = write_run(tmp_path / "wall.h5", experiment=dict(exp, scene=[vertical]), snapshots=False,
+                     section=2.5, y_min=None, swl=3.0)
+    (ov,) = analyse_run(path).overtopping
+    assert ov.eurotop_mean is None and any("vertical" in n for n in ov.notes)
 
 
 def test_analysis_errors(run_file, tmp_path):

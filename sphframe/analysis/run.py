@@ -29,7 +29,9 @@ Inputs that the file does not carry are options: H (the reference wave height of
 in the wavemaker configuration of the stored experiment (attrs ``experiment``, keys period/height)
 or in ``/meta/<key>`` attributes; cot α and Rc in ``/meta`` attributes (``cot_alpha``, ``Rc`` or
 ``crest_freeboard``) or a JSON attribute ``meta`` of the file; Rc else from the overtopping probe's
-``y_min`` (taken as the crest level) minus the still-water level.  T falls back to the first gauge's mean zero-crossing period,
+``y_min`` (taken as the crest level) minus the still-water level; both, failing these, from a
+``flume`` scene item of the stored experiment (the bed at the probe's x and the rising bed segment in
+front of it).  T falls back to the first gauge's mean zero-crossing period,
 H to its mean height, Hm0 to H (regular waves).  The report says where each value came from.
 """
 from __future__ import annotations
@@ -260,6 +262,34 @@ def _gauge_x(column):
     return float(m.group(1)) if m else None
 
 
+def _structure_from_scene(experiment: dict, x_section: float):
+    """(cot alpha, crest level, label) of the seaward face in front of the section x (m), from a
+    ``flume`` scene item of the stored experiment: the bed height at x and the last rising, non-flat
+    bed segment ending at or before x.  cot alpha is None for a vertical face.  None if no flume."""
+    items = [it for it in (experiment.get("scene") or []) if isinstance(it, dict) and it.get("type") == "flume"]
+    if not items:
+        return None
+    try:
+        from ..flume import Flume
+
+        prof = Flume.model_validate(items[0]).profile
+    except Exception:  # an experiment of another version: no structure from the scene
+        return None
+    xs, ys = prof[:, 0], prof[:, 1]
+    if not xs[0] <= x_section <= xs[-1]:
+        return None
+    i = int(np.searchsorted(xs, x_section, side="right"))  # segment (i-1, i) contains x, or x is a vertex
+    i = min(max(i, 1), len(xs) - 1)
+    crest = float(np.interp(x_section, xs, ys))
+    if x_section == xs[i - 1]:
+        i -= 1  # the section is on a vertex: the face is the segment arriving at it
+    for k in range(i, 0, -1):
+        dxk, dyk = xs[k] - xs[k - 1], ys[k] - ys[k - 1]
+        if dyk > 1e-9 * max(1.0, abs(dxk)):
+            return (float(dxk / dyk) if dxk > 0 else None), crest, f"flume bed segment ending at x = {xs[k]:.4g} m"
+    return None
+
+
 def _threshold_time(t, v, thr):
     above = np.flatnonzero(v > thr)
     if above.size == 0:
@@ -380,7 +410,8 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
         if pr.type != "overtopping" and "cumulative_volume" not in pr.columns:
             continue
         overtopping.append(_analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
-                                                Hm0, Hm0_src, cot, cot_src, rc, swl, meta_sources))
+                                                Hm0, Hm0_src, cot, cot_src, rc, swl, meta_sources,
+                                                run.experiment))
     if cot is not None:
         inputs["cot_alpha"] = (cot, cot_src)
     if Hm0 is not None:
@@ -407,7 +438,7 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
 
 
 def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
-                         cot_src, rc, swl, meta_sources):
+                         cot_src, rc, swl, meta_sources, experiment):
     t = pr.t
     v = pr.column("cumulative_volume")
     notes = []
@@ -467,6 +498,18 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
         y_min = pr.config.get("y_min")
         if y_min is not None and swl is not None:
             Rc, Rc_src = float(y_min) - float(swl), f"probe y_min {y_min:g} m - still-water level {float(swl):g} m"
+    x_sec = pr.config.get("x")
+    face = _structure_from_scene(experiment, float(x_sec)) if x_sec is not None else None
+    if face is not None:
+        face_cot, crest, label = face
+        if Rc is None and swl is not None:
+            Rc, Rc_src = crest - float(swl), f"{label}: bed {crest:.4g} m - still-water level {float(swl):g} m"
+        if cot is None:
+            if face_cot is None:
+                notes.append(f"the face in front of x = {x_sec:g} m is vertical ({label}): the smooth-slope "
+                             f"EurOtop formula does not apply")
+            else:
+                cot, cot_src = face_cot, label
     missing = [n for n, val in (("Hm0 (--hm0 or --height)", Hm0), ("T (--period)", T),
                                 ("cot alpha (--cot-alpha)", cot), ("Rc (--rc)", Rc)) if val is None]
     if missing:
