@@ -140,6 +140,20 @@ def cmd_render(args) -> int:
     return 0
 
 
+def cmd_study(args) -> int:
+    from pathlib import Path
+
+    from .study import Method, run_study
+
+    try:
+        methods = [Method.parse(m) for m in (args.method or ["paper"])]
+    except ValueError as exc:
+        raise ExperimentError(str(exc)) from None
+    rows, csv_path, png = run_study(args.scene, args.resolutions, methods, Path(args.out))
+    print(f"results: {csv_path}\nPareto chart: {png}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
@@ -199,6 +213,14 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--vmax", type=float, default=None, help="colour scale maximum (m/s or Pa)")
     rd.add_argument("--dpi", type=int, default=120, help="resolution (dots per inch)")
     rd.set_defaults(func=cmd_render)
+    st = sub.add_parser("study", help="accuracy against cost over resolutions and methods (CSV + Pareto PNG)")
+    st.add_argument("scene", choices=("dam_break", "still_water"))
+    st.add_argument("--resolutions", type=int, nargs="+", default=[20, 30, 40],
+                    help="particles across the column width (dam_break) or the depth (still_water)")
+    st.add_argument("--method", action="append", default=None, metavar="NAME[:PATH=VALUE,...]",
+                    help="a preset (paper, dbc, dbc_artificial, wendland, symplectic) or name:overrides; repeat")
+    st.add_argument("--out", "-o", default="study", help="output folder")
+    st.set_defaults(func=cmd_study)
     return p
 
 

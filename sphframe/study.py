@@ -80,18 +80,15 @@ def _dam_break(resolution: int, overrides, out: Path):
 
 
 def _still_water(resolution: int, overrides, out: Path):
-    from .config import make_experiment
+    from .config import apply_override, validate
 
     depth, width = 0.3, 0.4
     dx = depth / resolution
-    exp = make_experiment(
+    data = dict(
         name="still_water", dx=dx, sound_speed_coefficient=10.0, shepard_every=30,
         scene=[{"type": "tank", "lower": [0, 0], "upper": [width, 1.5 * depth]},
                {"type": "fluid_block", "lower": [0, 0], "upper": [width, depth]}],
         time={"end": 2.0, "output_interval": 2.0}, output={"path": str(out), "overwrite": True})
-    from .config import apply_override, validate
-
-    data = exp.model_dump()
     for o in overrides:
         apply_override(data, o)
     exp = validate(data)

@@ -1,0 +1,31 @@
+"""Accuracy-against-cost study: method parsing, the Pareto front, and one tiny end-to-end study."""
+import csv
+
+import numpy as np
+import pytest
+
+from sphframe.study import Method, pareto_front, run_study
+
+
+def test_method_parsing():
+    assert Method.parse("paper").overrides == []
+    m = Method.parse("mine:kernel.type=wendland_c2, viscosity.type=artificial")
+    assert m.name == "mine" and m.overrides == ["kernel.type=wendland_c2", "viscosity.type=artificial"]
+    with pytest.raises(ValueError, match="unknown preset"):
+        Method.parse("nonsense")
+
+
+def test_pareto_front_keeps_only_undominated_points():
+    rows = [dict(wall_s=1, error=0.5), dict(wall_s=2, error=0.2), dict(wall_s=3, error=0.3),
+            dict(wall_s=4, error=0.1), dict(wall_s=5, error=np.nan)]
+    assert pareto_front(rows) == [0, 1, 3]
+
+
+def test_still_water_study_writes_csv_and_chart(tmp_path):
+    rows, csv_path, png = run_study("still_water", [8], [Method.parse("dbc_artificial")], tmp_path,
+                                    log=lambda *a: None)
+    assert rows[0]["status"] == "completed" and np.isfinite(rows[0]["error"])
+    assert rows[0]["error"] < 0.3 and rows[0]["wall_s"] > 0
+    with open(csv_path) as f:
+        assert list(csv.DictReader(f))[0]["method"] == "dbc_artificial"
+    assert png.stat().st_size > 10_000
