@@ -17,7 +17,7 @@ import numpy as np
 from numba import njit, prange
 
 from .context import BuildContext
-from .neighbours import row_spans
+from .neighbours import REACH, row_spans
 from .particles import FLUID
 
 
@@ -89,7 +89,8 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
     SPS = viscosity.needs_velocity_gradient
     LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
     n_stress = viscosity.n_stress(DIM)
-    ZLO, ZHI = (-1, 2) if THREE else (0, 1)
+    R = REACH  # cells of side support/REACH: a (2R+1)^dim stencil
+    ZLO, ZHI = (-R, R + 1) if THREE else (0, 1)
 
     w, gradf = kernel.build(DIM, ctx.h)
     visc = viscosity.build(ctx)
@@ -146,8 +147,8 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                 g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
                 c = cell_of[i]
                 for oz in range(ZLO, ZHI):
-                    for oy in range(-1, 2):
-                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz)
+                    for oy in range(-R, R + 1):
+                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, R)
                         for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
                             k = kk if kk < a1 else kk - a1 + b0
                             j = order[k]
@@ -204,8 +205,8 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                 zvert = pos[DIM - 1, i]
                 c = cell_of[i]
                 for oz in range(ZLO, ZHI):
-                    for oy in range(-1, 2):
-                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz)
+                    for oy in range(-R, R + 1):
+                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, R)
                         for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
                             k = kk if kk < a1 else kk - a1 + b0
                             j = order[k]
@@ -340,8 +341,8 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
             den = mass[i] / rho[i] * w0
             c = cell_of[i]
             for oz in range(ZLO, ZHI):
-                for oy in range(-1, 2):
-                    a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz)
+                for oy in range(-R, R + 1):
+                    a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, R)
                     for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
                         k = kk if kk < a1 else kk - a1 + b0
                         j = order[k]

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit, prange
 
 TILE = 8  # strip width in cells
+REACH = 1  # cells of side support/REACH; the stencil spans REACH cells each way (2 was measured slower)
 
 
 @dataclass
@@ -29,6 +30,7 @@ class CellGrid:
 
     @classmethod
     def cover(cls, lower, upper, cell: float, tile: int | None = None) -> "CellGrid":
+        """Cells of side ``cell`` (pass support / REACH for the physics loops)."""
         lower = np.asarray(lower, float)
         upper = np.asarray(upper, float)
         dim = len(lower)
@@ -37,7 +39,7 @@ class CellGrid:
         lo[:dim] = lower
         for d in range(dim):
             shape[d] = max(1, int(math.ceil((upper[d] - lower[d]) / cell)))
-        shape[3] = max(3, min(int(tile or TILE), int(shape[0])))
+        shape[3] = max(2 * REACH + 1, min(int(tile or TILE), int(shape[0])))
         return cls(lo, float(cell), shape)
 
     @property
@@ -69,17 +71,18 @@ def cell_coords(c, shape):
 
 
 @njit(inline="always")
-def row_spans(cell_start, shape, c, oy, oz):
-    """Index ranges (a0, a1, b0, b1) in ``order`` of the cells x-1..x+1 of the row at offset
-    (oy, oz) from cell c; the second range is empty unless the row crosses a strip edge."""
+def row_spans(cell_start, shape, c, oy, oz, reach):
+    """Index ranges (a0, a1, b0, b1) in ``order`` of the cells x-reach..x+reach of the row at offset
+    (oy, oz) from cell c; the second range is empty unless the row crosses a strip edge (strips are
+    at least 2 reach + 1 cells wide, so a row touches two strips at most)."""
     cx, cy, cz = cell_coords(c, shape)
     cy += oy
     cz += oz
     if cy < 0 or cy >= shape[1] or cz < 0 or cz >= shape[2]:
         return 0, 0, 0, 0
     tx = shape[3]
-    x0 = cx - 1 if cx > 0 else 0
-    x1 = cx + 1 if cx + 1 < shape[0] else shape[0] - 1
+    x0 = cx - reach if cx >= reach else 0
+    x1 = cx + reach if cx + reach < shape[0] else shape[0] - 1
     if x0 // tx == x1 // tx:
         return cell_start[cell_id(x0, cy, cz, shape)], cell_start[cell_id(x1, cy, cz, shape) + 1], 0, 0
     edge = (x0 // tx) * tx + tx - 1
@@ -124,17 +127,17 @@ def bin_particles(pos, lower, inv_cell, shape, cell_of, cell_start, fill, order,
 
 
 @njit(parallel=True, cache=True)
-def neighbour_counts(pos, order, cell_of, cell_start, shape, radius, out):
+def neighbour_counts(pos, order, cell_of, cell_start, shape, radius, reach, out):
     """Number of other particles within ``radius`` of each particle (uses the cell list; for tests
     and diagnostics -- the physics loops use the same ``row_spans``)."""
     dim = pos.shape[0]
     r2max = radius * radius
-    zlo, zhi = (-1, 2) if dim == 3 else (0, 1)
+    zlo, zhi = (-reach, reach + 1) if dim == 3 else (0, 1)
     for i in prange(pos.shape[1]):
         cnt = 0
         for oz in range(zlo, zhi):
-            for oy in range(-1, 2):
-                a0, a1, b0, b1 = row_spans(cell_start, shape, cell_of[i], oy, oz)
+            for oy in range(-reach, reach + 1):
+                a0, a1, b0, b1 = row_spans(cell_start, shape, cell_of[i], oy, oz, reach)
                 for part in range(2):
                     for k in range(a0 if part == 0 else b0, a1 if part == 0 else b1):
                         j = order[k]

@@ -24,7 +24,7 @@ from .config import ExperimentError, expand_scene
 from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
-from .neighbours import CellGrid, Permuter, bin_particles
+from .neighbours import REACH, CellGrid, Permuter, bin_particles
 from .output import OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, PADDLE
 from .registry import PluginError, get_registry
@@ -188,7 +188,7 @@ class Simulation:
         else:
             lo, hi = _scene.default_domain(exp, self.state, self.ctx.support)
         self.lower, self.upper = lo, hi
-        self.grid = CellGrid.cover(lo, hi, self.ctx.support)
+        self.grid = CellGrid.cover(lo, hi, self.ctx.support / REACH)
         if self.grid.n_cells > 50_000_000:
             raise ExperimentError(f"domain {lo.tolist()}..{hi.tolist()} needs {self.grid.n_cells} cells "
                                   f"at dx = {exp.dx} m: shrink the domain")

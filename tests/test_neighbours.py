@@ -5,14 +5,15 @@ import pytest
 from sphframe.neighbours import CellGrid, Permuter, bin_particles, neighbour_counts
 
 
-@pytest.mark.parametrize("dim,tile", [(2, 3), (2, 8), (2, 1000), (3, 4)])
-def test_cell_list_matches_brute_force(dim, tile):
+@pytest.mark.parametrize("dim,tile,reach", [(2, 3, 1), (2, 8, 1), (2, 1000, 1), (3, 4, 1), (2, 5, 2),
+                                             (2, 8, 2), (3, 6, 2)])
+def test_cell_list_matches_brute_force(dim, tile, reach):
     rng = np.random.default_rng(1)
     n = 1500 if dim == 2 else 1200
     lower, upper = np.zeros(dim), np.array([3.0, 1.0, 0.7][:dim])
     pos = np.ascontiguousarray((rng.random((n, dim)) * (upper - lower) + lower).T)
     radius = 0.11
-    grid = CellGrid.cover(lower, upper, radius, tile=tile)
+    grid = CellGrid.cover(lower, upper, radius / reach, tile=tile)
     cell_of = np.zeros(n, np.int64)
     start = np.zeros(grid.n_cells + 1, np.int64)
     fill = np.zeros(grid.n_cells, np.int64)
@@ -21,7 +22,7 @@ def test_cell_list_matches_brute_force(dim, tile):
     assert bin_particles(pos, grid.lower, 1 / grid.cell, grid.shape, cell_of, start, fill, order, outside) == 0
     assert sorted(order) == list(range(n))
     got = np.zeros(n, np.int64)
-    neighbour_counts(pos, order, cell_of, start, grid.shape, radius, got)
+    neighbour_counts(pos, order, cell_of, start, grid.shape, radius, reach, got)
     d2 = ((pos[:, :, None] - pos[:, None, :]) ** 2).sum(axis=0)
     expect = (d2 < radius**2).sum(axis=1) - 1
     assert np.array_equal(got, expect)
