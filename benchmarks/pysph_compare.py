@@ -28,12 +28,18 @@ Never run by the test suite.  What it does:
   what compyle actually used.
 * Resolution: both columns are L x 2L (sphframe L = 0.146 m, PySPH L = 1 m).  sphframe's fluid count
   is exactly (L/dx) x (2L/dx); PySPH's block includes both ends, (L/dx + 1) x (2L/dx + 1).  The
-  script picks integer L/dx for each so that the fluid counts are as close as possible to
-  ``--fluid-particles``.  Walls are each code's own (sphframe: its tank 4L x 3L; PySPH: 4 layers
-  round a 4L x 4L tank), so total counts differ; both are printed and both bases are reported.
+  script takes the integer L/dx for sphframe closest to ``--fluid-particles``, then the integer L/dx
+  for PySPH whose fluid count is closest to sphframe's.  Walls are each code's own (sphframe: its
+  tank 4L x 3L; PySPH: 4 layers round a 4L x 4L tank), so total counts differ; both are printed and
+  throughputs are given on both bases.
 * End time: ``--end`` is sphframe's (physical, s).  By default PySPH runs to the same dimensionless
   time T = t sqrt(2g/L), i.e. the same stage of the collapse in its 1 m geometry
   (``--time-match physical`` uses the same seconds instead).
+
+* Load: the load average is printed before and after.  ``--repeat N`` times each code N times
+  (alternating) and keeps the fastest.  The process CPU time of the timed part is reported too, with
+  ratios on that basis: with 1 thread it is much less sensitive than wall time to other work on a
+  shared machine (with more threads it sums the threads, so use the wall-time figures).
 
 Each run appends one row (both codes + ratios) to ``benchmarks/results/pysph_compare.csv``.
 """
@@ -96,14 +102,15 @@ for ae in solver.integrator.acceleration_evals:
 arrays = {pa.name: pa for pa in app.particles}
 fluid, wall = arrays["fluid"], arrays["boundary"]
 h0, m0 = float(fluid.h[0]), float(fluid.m[0])
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 solver.solve(False)
-wall_time = time.perf_counter() - t0
+wall_time, cpu_time = time.perf_counter() - t0, time.process_time() - c0
 x = fluid.get("x")
 print("PYSPH_RESULT " + json.dumps(dict(
     version=pysph.__version__, n_fluid=int(fluid.get_number_of_particles()),
     n_total=int(fluid.get_number_of_particles() + wall.get_number_of_particles()),
-    steps=int(solver.count), evaluations=int(evals[0]), wall_time=wall_time, setup_time=setup,
+    steps=int(solver.count), evaluations=int(evals[0]), wall_time=wall_time, cpu_time=cpu_time,
+    setup_time=setup,
     t=float(solver.t), dt_last=float(solver.dt), h=h0, m=m0,
     openmp=bool(get_config().use_openmp), front=float(x.max()),
     finite=bool(np.all(np.isfinite(x))))), flush=True)
@@ -166,11 +173,19 @@ def run_pysph(venv: Path, n_side: int, t_end: float, threads: int, timeout: floa
         if line.startswith("PYSPH_RESULT "):
             res = json.loads(line[len("PYSPH_RESULT "):])
             res["dx"], res["n_side"], res["t_end"], res["threads"] = dx, n_side, t_end, threads
+            if not res["finite"]:
+                sys.exit("PySPH run blew up (non-finite fluid positions)")
             return res
     sys.exit(f"PySPH run failed (rc {proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
 
 
+REVISION = "?"
+
+
 def run_sphframe(n_side: int, t_end: float, threads: int):
+    global REVISION
+    if REVISION == "?":
+        REVISION = sphframe_revision()  # taken when sphframe is first imported
     from sphframe.config import load_experiment
     from sphframe.simulation import Simulation
     import numba
@@ -182,14 +197,19 @@ def run_sphframe(n_side: int, t_end: float, threads: int):
     warm.run(write=False)
     warmup = time.perf_counter() - t0
     sim = Simulation(load_experiment(EXAMPLE, base + [f"time.end={t_end!r}"]))
+    c0 = time.process_time()
     res = sim.run(write=False)
+    cpu = time.process_time() - c0
     if res.status != "completed":
         sys.exit(f"sphframe run {res.status}: {res.message}")
     import sphframe
-    return dict(version=getattr(sphframe, "__version__", "?"), n_fluid=int(sim.state.count(0)),
-                n_total=int(sim.state.n), steps=int(res.steps), evaluations=int(sim.evaluations),
-                wall_time=float(res.wall_time), setup_time=warmup, t=float(sim.time),
-                front=float(sim.state.pos[0][sim.state.kind == 0].max()), h=float(sim.ctx.h), m=float(sim.state.mass[sim.state.kind == 0][0]), dx=dx, n_side=n_side, t_end=t_end, threads=numba.get_num_threads(),
+    fluid = sim.state.kind == 0
+    return dict(version=getattr(sphframe, "__version__", "?"), revision=REVISION,
+                n_fluid=int(sim.state.count(0)), n_total=int(sim.state.n), steps=int(res.steps),
+                evaluations=int(sim.evaluations), wall_time=float(res.wall_time), cpu_time=cpu,
+                setup_time=warmup, t=float(sim.time), front=float(sim.state.pos[0][fluid].max()),
+                h=float(sim.ctx.h), m=float(sim.state.mass[fluid][0]), dx=dx, n_side=n_side, t_end=t_end,
+                threads=numba.get_num_threads(),
                 threading_layer=_threading_layer())
 
 
@@ -201,11 +221,23 @@ def _threading_layer():
         return "?"
 
 
-def rates(r):
-    w = r["wall_time"]
+def rates(r, clock="wall_time"):
+    w = r[clock]
     return dict(particle_steps=r["n_total"] * r["steps"] / w, fluid_steps=r["n_fluid"] * r["steps"] / w,
                 particle_evals=r["n_total"] * r["evaluations"] / w,
                 fluid_evals=r["n_fluid"] * r["evaluations"] / w)
+
+
+def sphframe_revision():
+    """Short commit of the checkout, '+dirty' when sphframe/ or plugins/ have uncommitted changes."""
+    try:
+        rev = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--", "sphframe", "plugins"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        return rev + ("+dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "?"
 
 
 def load_avg():
@@ -237,7 +269,7 @@ def main(argv=None):
     warnings.filterwarnings("ignore", category=RuntimeWarning, module="sphframe.registry")
 
     n_sf = closest(sf_fluid, args.fluid_particles)
-    n_py = closest(py_fluid, args.fluid_particles)
+    n_py = closest(py_fluid, sf_fluid(n_sf))  # match sphframe's actual count
     t_sf = args.end
     T = t_sf * math.sqrt(2 * G / SF_L)
     t_py = t_sf if args.time_match == "physical" else T / math.sqrt(2 * G / PY_L)
@@ -261,10 +293,11 @@ def main(argv=None):
     load1 = load_avg()
     py, sf = best["PySPH"], best["sphframe"]
     rp, rs = rates(py), rates(sf)
+    cp, cs = rates(py, "cpu_time"), rates(sf, "cpu_time")
 
     print()
     print(f"PySPH {py['version']} ({'OpenMP' if py['openmp'] else 'serial'}, OMP_NUM_THREADS="
-          f"{py['threads']}); sphframe {sf['version']} (numba threads {sf['threads']}, "
+          f"{py['threads']}); sphframe {sf['version']} at {sf['revision']} (numba threads {sf['threads']}, "
           f"layer {sf['threading_layer']})")
     for name, r in (("PySPH", py), ("sphframe", sf)):  # initial h (PySPH's update_h evolves it)
         print(f"{name:9} dx = {r['dx']:.5g} m, h = {r['h']:.5g} m (h/dx = {r['h'] / r['dx']:.3f}), "
@@ -283,6 +316,10 @@ def main(argv=None):
           f"{ratio['fluid_steps']:.3f} (fluid)")
     print(f"sphframe/PySPH, per force evaluation: {ratio['particle_evals']:.3f} (all particles)  "
           f"{ratio['fluid_evals']:.3f} (fluid)")
+    cratio = {k: cs[k] / cp[k] for k in cs}
+    print(f"CPU time (process): PySPH {py['cpu_time']:.2f} s, sphframe {sf['cpu_time']:.2f} s; ratios on "
+          f"CPU time: per step {cratio['particle_steps']:.3f} / {cratio['fluid_steps']:.3f}, per "
+          f"evaluation {cratio['particle_evals']:.3f} / {cratio['fluid_evals']:.3f} (all / fluid)")
     print(f"load average after: {load1[0]:.2f} {load1[1]:.2f} {load1[2]:.2f}")
 
     row = dict(date=_dt.datetime.now().isoformat(timespec="seconds"), host=platform.node(),
@@ -295,20 +332,39 @@ def main(argv=None):
                     f"{prefix}_fluid": r["n_fluid"], f"{prefix}_total": r["n_total"],
                     f"{prefix}_steps": r["steps"], f"{prefix}_evals": r["evaluations"],
                     f"{prefix}_wall_s": round(r["wall_time"], 4),
+                    f"{prefix}_cpu_s": round(r["cpu_time"], 4),
                     f"{prefix}_particle_steps_per_s": round(q["particle_steps"]),
                     f"{prefix}_particle_evals_per_s": round(q["particle_evals"]),
                     f"{prefix}_fluid_steps_per_s": round(q["fluid_steps"]),
                     f"{prefix}_fluid_evals_per_s": round(q["fluid_evals"])})
     row["pysph_openmp"] = py["openmp"]
+    row["sf_revision"] = sf["revision"]
     row.update({f"ratio_{k}": round(v, 4) for k, v in ratio.items()})
-    args.csv.parent.mkdir(parents=True, exist_ok=True)
-    new = not args.csv.exists()
-    with open(args.csv, "a", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(row))
-        if new:
-            w.writeheader()
-        w.writerow(row)
+    row.update({f"cpu_ratio_{k}": round(v, 4) for k, v in cratio.items()})
+    append_row(args.csv, row)
     print(f"appended to {args.csv}")
+
+
+def append_row(path: Path, row: dict):
+    """Append; if the file's columns differ (older version of this script), rewrite it with the union."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows, fields = [], list(row)
+    if path.exists() and path.stat().st_size:
+        with open(path, newline="") as f:
+            reader = csv.DictReader(f)
+            old = list(reader.fieldnames or [])
+            if old != fields:
+                rows = list(reader)
+                fields = old + [k for k in fields if k not in old]
+    if rows or not path.exists() or not path.stat().st_size:
+        with open(path, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=fields, restval="")
+            w.writeheader()
+            w.writerows(rows)
+            w.writerow(row)
+    else:
+        with open(path, "a", newline="") as f:
+            csv.DictWriter(f, fieldnames=fields, restval="").writerow(row)
 
 
 if __name__ == "__main__":
