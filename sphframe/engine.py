@@ -9,12 +9,15 @@ particle i and only writes i's rates (gather, no scatter races).  Bundles are ca
 """
 from __future__ import annotations
 
+import hashlib
+import inspect
 import math
 from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 from numba import njit, prange
+from numba.core.caching import FunctionCache
 
 from .context import BuildContext
 from .neighbours import REACH, row_spans
@@ -66,16 +69,76 @@ def _key(plugin):
 _CACHE: dict = {}
 
 
+class _KeyedCache(FunctionCache):
+    """numba's on-disk cache with an index key sphframe controls.
+
+    numba keys a closure's cache entry on the pickled closure cells, which hold dispatchers whose
+    pickles carry a per-process uuid -- so composed loops never hit the cache.  The key here is the
+    plugin classes' source, their configs, the frozen constants and the function's own bytecode:
+    everything the compiled code depends on, and stable across processes."""
+
+    def __init__(self, py_func, key: str):
+        super().__init__(py_func)
+        self._stable_key = key
+
+    def _index_key(self, sig, codegen):
+        code = hashlib.sha256(self._py_func.__code__.co_code).hexdigest()
+        return (sig, codegen.magic_tuple(), (code, self._stable_key))
+
+
+def _source_digest(obj) -> str:
+    """Hash of the source files defining ``obj``'s class and its bases (plugin or core code changes
+    invalidate the cache; numba itself only watches the file of the cached function)."""
+    import sys
+
+    digest = hashlib.sha256()
+    for klass in type(obj).__mro__:
+        mod = sys.modules.get(klass.__module__)
+        try:
+            path = inspect.getsourcefile(mod) if mod is not None else None
+        except TypeError:
+            path = None
+        if path:
+            with open(path, "rb") as f:
+                digest.update(f.read())
+        else:
+            digest.update(repr(klass).encode())
+    return digest.hexdigest()
+
+
+def _core_digest() -> str:
+    from . import context, neighbours
+
+    digest = hashlib.sha256()
+    for mod in (context, neighbours):
+        with open(inspect.getsourcefile(mod), "rb") as f:
+            digest.update(f.read())
+    return digest.hexdigest()
+
+
+def _cached_njit(key: str, **options):
+    """``@njit(**options)`` whose compiled code persists on disk under ``key``."""
+
+    def wrap(py_func):
+        disp = njit(**options)(py_func)
+        disp._cache = _KeyedCache(py_func, key)
+        return disp
+
+    return wrap
+
+
 def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0) -> Physics:
     """The compiled loops for this plugin combination, built once per (types, configs, constants)."""
     key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps))
     physics = _CACHE.get(key)
     if physics is None:
-        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps))
+        disk_key = repr((key, [_source_digest(p) for p in (kernel, viscosity, boundary)], _core_digest()))
+        disk_key = hashlib.sha256(disk_key.encode()).hexdigest()
+        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps), disk_key)
     return physics
 
 
-def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Physics:
+def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, disk_key: str) -> Physics:
     DIM = ctx.dim
     THREE = DIM == 3
     H = ctx.h
@@ -103,7 +166,9 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
         def stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):
             return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
 
-    @njit(parallel=True)
+    parallel = _cached_njit(disk_key, parallel=True)
+
+    @parallel
     def eos(rho, press, csound):
         for i in prange(rho.shape[0]):
             press[i] = pressure(rho[i])
@@ -122,7 +187,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
             tau[1, i] = t[1] * inv
             tau[2, i] = t[3] * inv
 
-    @njit(parallel=True)
+    @parallel
     def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, tau, vgrad,
               order, cell_of, cell_start, shape, acc, drho, xsph, sig, flags):
         n = rho.shape[0]
@@ -324,7 +389,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
                     store_stress(tau, i, vgrad[0, i], vgrad[1, i], 0.0, vgrad[2, i], vgrad[3, i], 0.0,
                                  0.0, 0.0, 0.0, rho[i])
 
-    @njit(parallel=True)
+    @parallel
     def shepard(pos, rho, mass, kind, order, cell_of, cell_start, shape, out):
         """Shepard density filter rho_a = sum m_b W_ab / sum (m_b/rho_b) W_ab (self included) over
         fluid (and, for dynamic boundaries, wall) particles; fluid particles only are updated."""
@@ -361,7 +426,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float) -> Phys
         for i in prange(n):
             rho[i] = out[i]
 
-    @njit(parallel=True)
+    @parallel
     def dt_limits(acc, sig, csound, kind):
         amax = 0.0
         cv = np.inf

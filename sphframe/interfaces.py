@@ -56,8 +56,9 @@ class Plugin(abc.ABC):
 
     @classmethod
     def describe(cls) -> str:
-        doc = (cls.__doc__ or "").strip().splitlines()
-        return doc[0] if doc else ""
+        """The first paragraph of the class docstring, on one line."""
+        para = (cls.__doc__ or "").strip().split("\n\n")[0]
+        return " ".join(line.strip() for line in para.splitlines())
 
 
 # --------------------------------------------------------------------------------------------------
