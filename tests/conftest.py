@@ -4,8 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numba
 import numpy as np
 import pytest
+
+# Test scenes are small (< 5k particles): one thread is faster than two there, and far faster when
+# the machine is shared (OpenMP barriers wait for a descheduled thread).  test_threads.py checks
+# that two threads give the same numbers.
+numba.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "validation" / "data"
