@@ -3,27 +3,29 @@
 Method: a numerical *resistance gauge*.  At a gauge x_g the water-column thickness is the kernel-
 weighted water area per unit length,
 
-    d(x_g) = sum_p (m_p / rho_p) W1(x_p - x_g),   W1(s) = 5/(4R) (1 - |s|/R)^3 (1 + 3|s|/R), |s| < R,
+    d(x_g) = sum_p (m_p / rho_p) W1(x_p - x_g),
 
 over the fluid particles of the column *connected to the bed*: the particles within |x_p - x_g| < R
 are binned in height (bins of dx/2) from the lowest one upward, and everything above the first empty
 stretch of at least ``max_gap`` (default 2 dx) is spray or a detached jet and is left out, as a wire
-gauge only measures the water continuous from the bed.  W1 is the 1D Wendland C2 kernel (it
-integrates to 1), R = ``window`` (default the SPH support 2h), so on a lattice of spacing dx a column
-of n particles of area dx^2 gives d = n dx exactly and a smoothly varying column gives its height
-smoothed over +-R (attenuation < 1 % for wavelengths above 30 R).  The elevation is
+gauge only measures the water continuous from the bed.  W1 is the cubic B-spline with knot spacing
+s = R/2 (support +-R, R = ``window``, default 4 dx), which integrates to 1 and -- because s is a
+whole number of particle spacings -- sums to exactly 1 over any lattice column arrangement of
+spacing dx, wherever the lattice sits under the window.  So a column of n particles of area dx^2
+gives d = n dx exactly, and a smoothly varying column gives its height smoothed with variance
+s^2/3 (attenuation 1 - (k s)^2 / 6: 1 % for a wavelength of 50 dx).  The elevation is
 eta = d(t) - d(0): the water is at rest at the still-water level at t = 0 (a flume's initial state),
 which calibrates away the bed level, sloping or not, and the lattice's dx/2 offset from the bed.
 
 Why not the highest particle in the window (top + dx/2)?  That estimate jumps by the height of any
-droplet above the gauge, is biased upward by (surface slope) x (window) and by the particle
-disorder of the surface layer, and moves in steps as particles enter and leave the window.  The
-thickness is a sum over the whole column: a particle crossing the window edge changes it smoothly
-(W1 vanishes there with two derivatives), a droplet that is still counted changes it by at most its
-own volume, and it is exact for the lattice and for any column whose particles carry their volume
-m/rho -- which is what the weakly-compressible continuity equation keeps.  Its limits: entrained
-air under a breaker makes it read low (the wire gauge does the same), and it should be kept at
-least R from walls and the paddle, where the window is cut.
+droplet above the gauge, is biased upward by (surface slope) x (window) and by the disorder of the
+surface layer, moves in steps as particles enter and leave the window, and also moves with the
+distance the bed's repulsive wall keeps the first layer at.  The thickness is a sum over the whole
+column: a particle crossing the window edge changes it smoothly (W1 is C2), a droplet still counted
+changes it by at most its own volume, and it is exact for the lattice and for any column whose
+particles carry their volume m/rho -- which is what the weakly-compressible continuity equation
+keeps.  Its limits: entrained air under a breaker makes it read low (a wire gauge does the same),
+and gauges should stay at least R from walls and the paddle, where the window is cut.
 
 All per-particle work is one compiled function (two passes over the particles for all gauges);
 Python only calls it.  Columns are named ``eta_x<x>`` (e.g. ``eta_x9.5``).
@@ -88,8 +90,9 @@ def column_thickness(pos, mass, rho, kind, xg, radius, y0, bin_h, max_gap_bins, 
                     break
             b += 1
         cut[g] = y0 + (last + 1) * bin_h
-    # pass 2: kernel-weighted water area per unit length
-    norm = 1.25 / radius
+    # pass 2: kernel-weighted water area per unit length (cubic B-spline, knots radius/2 apart)
+    knot = 0.5 * radius
+    inv = 1.0 / knot
     for g in range(ng):
         out[g] = 0.0
     for i in range(kind.shape[0]):
@@ -98,10 +101,14 @@ def column_thickness(pos, mass, rho, kind, xg, radius, y0, bin_h, max_gap_bins, 
         x = pos[0, i]
         y = pos[vert, i]
         for g in range(ng):
-            s = abs(x - xg[g]) / radius
-            if s < 1.0 and y < cut[g]:
-                a = 1.0 - s
-                out[g] += mass[i] / rho[i] * norm * a * a * a * (1.0 + 3.0 * s)
+            q = abs(x - xg[g]) * inv
+            if q < 2.0 and y < cut[g]:
+                if q < 1.0:
+                    w = 2.0 / 3.0 - q * q + 0.5 * q * q * q
+                else:
+                    a = 2.0 - q
+                    w = a * a * a / 6.0
+                out[g] += mass[i] / rho[i] * inv * w
 
 
 class GaugeConfig(PluginConfig):
@@ -111,7 +118,8 @@ class GaugeConfig(PluginConfig):
     x: list[float] = Field(min_length=1, description="horizontal positions of the gauges (m), in the "
                            "water at rest and at least `window` from walls and the paddle")
     window: float | None = Field(None, gt=0.0, description="half-width R of the horizontal weighting "
-                                 "kernel (m); default the SPH support 2h")
+                                 "kernel (m); default 4 dx. A multiple of 2 dx keeps the reading exact "
+                                 "on a lattice; larger smooths more (attenuation (k R)^2 / 24)")
     max_gap: float | None = Field(None, gt=0.0, description="a vertical gap at least this high separates "
                                   "spray or a detached jet from the water column (m); default 2 dx")
 
@@ -141,7 +149,7 @@ class Gauge(Probe):
         if ctx.dim != 2:
             raise ExperimentError(f"probe {self.name}: gauges measure 2D flumes: use dim: 2")
         self._xg = np.asarray(c.x, float)
-        self._radius = c.window if c.window is not None else ctx.support
+        self._radius = c.window if c.window is not None else 4.0 * ctx.dx
         self._bin = 0.5 * ctx.dx
         gap = c.max_gap if c.max_gap is not None else 2.0 * ctx.dx
         self._gap_bins = max(1, int(math.ceil(gap / self._bin - 1e-9)))

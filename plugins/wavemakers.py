@@ -3,7 +3,8 @@
 Every paddle is a vertical face at ``x`` (m) from the bed to ``top`` with the water on its +x side.
 Its motion is a regular oscillation of period T, ramped up smoothly over ``ramp_periods`` periods
 with the half-cosine r(t) = (1 - cos(pi t / T_r)) / 2 for t < T_r = ramp_periods T (r = 1 after), so
-that the paddle starts at rest at its rest position.  The displacement amplitude at the still-water
+that the paddle starts at rest at its rest position; t counts from ``start_time`` (the paddle rests
+before it, e.g. while a relaxation phase settles the water).  The displacement amplitude at the still-water
 level, A = S/2 (S the stroke), is either given (``stroke`` or ``amplitude``) or computed from a target
 wave ``height`` H by Biesel's linear transfer function of the paddle type (sphframe.analysis.linear):
 
@@ -24,6 +25,7 @@ force sees the true paddle velocity.
 """
 from __future__ import annotations
 
+import abc
 import math
 from dataclasses import asdict, dataclass
 from typing import Literal
@@ -55,6 +57,8 @@ class _PaddleConfig(PluginConfig):
                                     "level (m), e.g. 0.624 m for the paper's case 3.1 piston")
     ramp_periods: float = Field(2.0, ge=0.0, description="the motion ramps up with a half-cosine over this "
                                 "many periods (-); 0 = start at full amplitude")
+    start_time: float = Field(0.0, ge=0.0, description="the paddle rests until this time, then starts its "
+                              "ramp (s); e.g. the end of a relaxation phase, so the water settles first")
     second_order: bool = Field(False, description="add Madsen's (1971) second-order piston motion "
                                "a2 sin 2wt that suppresses the free second harmonic (piston only; valid "
                                "for H L^2/h^3 < 8 pi^2/3)")
@@ -104,6 +108,7 @@ class PaddleDesign:
     height: float  # H = S * transfer (m)
     steepness: float  # H/L (-)
     ramp_time: float  # T_r (s)
+    start_time: float  # the motion starts then (s)
     hinge_below_bed: float  # l (m); 0 unless a flap
     second_order_amplitude: float  # a2 (m); 0 unless second_order
     ursell: float  # H L^2 / h^3 (-)
@@ -112,8 +117,9 @@ class PaddleDesign:
 class _Paddle(Wavemaker):
     """Common design logic; subclasses give the transfer function and the compiled motion."""
 
+    @abc.abstractmethod
     def _transfer(self, kh: float, depth: float) -> float:
-        raise NotImplementedError
+        """Biesel's far-field height-to-stroke ratio H/S (-) of this paddle at relative depth kh."""
 
     def _hinge(self) -> float:
         return 0.0
@@ -159,7 +165,7 @@ class _Paddle(Wavemaker):
             type=self.type_name, x=c.x, bed=swl - depth, still_water_level=swl, top=top, depth=depth,
             period=c.period, omega=2.0 * math.pi / c.period, k=k, wavelength=L, kh=kh, transfer=ratio,
             stroke=stroke, amplitude=0.5 * stroke, height=height, steepness=height / L,
-            ramp_time=c.ramp_periods * c.period, hinge_below_bed=self._hinge(),
+            ramp_time=c.ramp_periods * c.period, start_time=c.start_time, hinge_below_bed=self._hinge(),
             second_order_amplitude=float(a2), ursell=ursell)
 
     def rest_polyline(self, ctx):
@@ -176,10 +182,12 @@ class _Paddle(Wavemaker):
 
 
 def _ramp(t_ramp: float):
-    """Compiled half-cosine ramp r(t) and its derivative."""
+    """Compiled half-cosine ramp r(t) and its derivative (t from the start of the motion)."""
     if t_ramp <= 0.0:
         @njit(inline="always")
         def ramp(t):
+            if t <= 0.0:
+                return 0.0, 0.0
             return 1.0, 0.0
 
         return ramp
@@ -214,9 +222,11 @@ class Piston(_Paddle):
         d = self.design(ctx)
         A, a2, om = d.amplitude, d.second_order_amplitude, d.omega
         ramp = _ramp(d.ramp_time)
+        t0 = d.start_time
 
         @njit
-        def kinematics(t, x0, y0, z0):
+        def kinematics(t_abs, x0, y0, z0):
+            t = t_abs - t0
             r, dr = ramp(t)
             X = A * math.sin(om * t) + a2 * math.sin(2.0 * om * t)
             U = A * om * math.cos(om * t) + 2.0 * om * a2 * math.cos(2.0 * om * t)
@@ -260,9 +270,11 @@ class Flap(_Paddle):
         arm = d.depth + d.hinge_below_bed
         y_hinge = d.bed - d.hinge_below_bed
         ramp = _ramp(d.ramp_time)
+        t0 = d.start_time
 
         @njit
-        def kinematics(t, x0, y0, z0):
+        def kinematics(t_abs, x0, y0, z0):
+            t = t_abs - t0
             r, dr = ramp(t)
             xs = r * A * math.sin(om * t)  # displacement of the still-water-level point (m)
             us = dr * A * math.sin(om * t) + r * A * om * math.cos(om * t)
@@ -296,9 +308,11 @@ class Flexible(_Paddle):
         bed, swl = d.bed, d.still_water_level
         inv_cosh = 1.0 / math.cosh(d.kh)
         ramp = _ramp(d.ramp_time)
+        t0 = d.start_time
 
         @njit
-        def kinematics(t, x0, y0, z0):
+        def kinematics(t_abs, x0, y0, z0):
+            t = t_abs - t0
             r, dr = ramp(t)
             if y0 < swl:
                 zb = y0 - bed if y0 > bed else 0.0

@@ -242,7 +242,7 @@ class ExperimentBase(_Model):
         return self.h_factor * math.sqrt(self.dim) * self.dx
 
 
-_UNION_FIELDS = {"kernel", "viscosity", "boundary", "integrator", "wavemakers", "probes", "scene"}
+_UNION_FIELDS = {"kernel", "viscosity", "boundary", "integrator", "wavemakers", "probes", "scene", "segments"}
 
 
 def _readable_loc(loc) -> str:

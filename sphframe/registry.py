@@ -129,7 +129,8 @@ def build_registry(autoload: bool | None = None) -> Registry:
         # Running from a source tree that was not pip-installed: register the built-ins directly.
         import importlib
 
-        for mod in ("kernels", "viscosity", "boundaries", "integrators", "probes", "wavemakers"):
+        for mod in ("kernels", "viscosity", "boundaries", "integrators", "probes", "wavemakers", "gauges",
+                    "coastal_probes"):
             _register_module(pm, registry, importlib.import_module(f"sphframe_plugins.{mod}"),
                              f"{PROJECT} (source tree)")
     for ep in eps:

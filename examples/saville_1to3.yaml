@@ -1,0 +1,66 @@
+# Case 3.1 of Didier & Neves (2010): Saville's impermeable 1:3 seawall on a 1:10 foreshore.
+#
+#   paddle --2.25 m flat-- 1:10 slope (Lr) --> toe (depth ds) -- 1:3 face (Ls) --> crest (Rc above SWL)
+#   depth 3.0 m at the paddle; regular waves T = 4.73 s, H = 1.0 m (L = 23.4 m, kh = 0.81), made by a
+#   piston of amplitude 0.624 m (half the linear Biesel stroke for H = 1.0 m: the run's metadata
+#   `wavemaker_0` reports H = 0.9994 m).  Quadratic kernel, laminar + SPS, repulsive walls,
+#   predictor-corrector, XSPH off, dx = 0.05 m, 50 s: the paper's settings.
+#
+# The four configurations of the paper's Table 1 (ds, Rc in m; Lr = (3 - ds) * 10, Ls = (ds + Rc) * 3
+# follow from the segments).  Configuration 1 is the default; for the others pass:
+#   2 (0.75, 1.00): --set scene.0.segments.2.to_freeboard=1.0
+#   3 (1.50, 0.50): --set scene.0.segments.1.to_depth=1.5
+#   4 (1.50, 1.00): --set scene.0.segments.1.to_depth=1.5 --set scene.0.segments.2.to_freeboard=1.0
+# and move the overtopping section (probes.1.x) to that configuration's crest start,
+# x = 2.25 + (3 - ds) * 10 + (ds + Rc) * 3:  1: 28.5, 2: 30.0, 3: 23.25, 4: 24.75 m, e.g.
+#   sphframe run examples/saville_1to3.yaml --set scene.0.segments.1.to_depth=1.5 --set probes.1.x=23.25
+#
+# Resolution: dx = 0.05 m is the paper's (about 19,400 fluid particles, 0.7 h per wave period on one
+# 2008 core).  For a quick look use --set dx=0.1 (about 4,900 fluid particles, ~8x cheaper); the
+# overtopping volumes then are only indicative (the paper saw dx sensitivity in configuration 2).
+#
+# Flat length between paddle and slope: not given in the paper.  2.25 m is reconstructed from its
+# particle counts (Table 1): with the same flat in every configuration our fill at dx = 0.05 gives
+# 19,665 and 17,355 fluid particles for configurations 1 and 3, against 20,618 - 863 = 19,755 and
+# 18,113 - 863 = 17,250 in the paper (within 1 %).  Physically it is also enough: the paddle's first
+# evanescent mode decays as exp(-k1 x) with k1 = 0.99 1/m (k1 h = 2.96), so to 10 % by the slope.
+# Trim or lengthen it with --set scene.0.segments.0.length=...
+#
+# Behind the crest the water falls into a reservoir (3 m drop, 5 m long), so overtopped water
+# cannot flow back; the overtopping probe counts what crosses the crest's seaward edge.  Mean
+# overtopping in the paper: volume between the 2nd and 6th waves reaching the structure.
+name: saville_1to3
+dx: 0.05                       # m (paper); --set dx=0.1 for a quick look
+sound_speed_coefficient: 16    # c0 = 16 sqrt(g 3.0) = 86.8 m/s (SPHysics beach cases; the paper's mean dt 1.3e-4 s)
+scene:
+  - type: flume
+    still_water_level: 3.0     # m: 3.0 m deep at the paddle
+    x0: 0.0                    # m: paddle face at rest
+    behind_paddle: 1.0         # m of bed behind the paddle (> 0.624 m amplitude)
+    segments:
+      - {type: flat, length: 2.25, label: flat}                  # paddle to the foot of the foreshore
+      - {type: slope, ratio: 10, to_depth: 0.75, label: foreshore}   # 1:10 up to the toe, ds = 0.75 m
+      - {type: slope, ratio: 3, to_freeboard: 0.5, label: face}      # 1:3 face up to the crest, Rc = 0.5 m
+      - {type: flat, length: 1.0, label: crest}
+      - {type: vertical, height: -3.0, label: back}              # drop into the overtopping reservoir
+      - {type: flat, length: 5.0, label: reservoir}
+wavemakers:
+  - type: piston
+    x: 0.0                     # m
+    period: 4.73               # s
+    amplitude: 0.624           # m (the paper's piston amplitude = half the stroke)
+    ramp_periods: 2            # half-cosine ramp over 9.46 s
+kernel: {type: quadratic}
+viscosity: {type: sps}
+boundary: {type: repulsive}
+integrator: {type: predictor_corrector, cfl: 0.2}
+xsph_epsilon: 0.0
+probes:
+  - {type: gauge, name: gauges, x: [1.5, 6.0, 12.0, 18.0], interval: 0.02}   # m; 1.5 m: the generated wave
+  - {type: overtopping, name: overtopping, x: 28.5, interval: 0.01}         # m: crest start, configuration 1
+  - {type: energy, interval: 0.1}
+time:
+  end: 50.0                    # s (paper)
+  output_interval: 0.5
+output:
+  overwrite: true
