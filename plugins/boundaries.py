@@ -27,9 +27,13 @@ def _left_normal(t):
 
 def polyline_layer(points, spacing, offset=0.0, closed=False):
     """Particles every ``spacing`` along a 2D polyline, shifted ``offset`` behind it (against the
-    normal).  Vertices are shared by adjacent segments; there the normal is the mean of the two."""
+    normal).  Vertices are shared by adjacent segments; there the normal is the mean of the two.
+
+    Returns (positions, normals, convex) where ``convex`` marks the particles at convex corners (the
+    wall turns away from the fluid): there the mean normal's tangent line cuts into the fluid, so
+    those particles must not be used to detect wall crossings."""
     a_pts, b_pts = _segments(points, closed)
-    pos, nor = [], []
+    pos, nor, cvx = [], [], []
     n_seg = len(a_pts)
     seg_normals = []
     for a, b in zip(a_pts, b_pts):
@@ -48,17 +52,19 @@ def polyline_layer(points, spacing, offset=0.0, closed=False):
             s = s[1:]  # the start vertex was placed with the previous segment
         p = a[None, :] + s[:, None] * t[None, :]
         nn = np.repeat(n[None, :], len(s), axis=0)
+        convex = np.zeros(len(s), bool)
         # mean normals at shared vertices
         if len(s) and s[-1] == 1.0 and (k < n_seg - 1 or closed):
             n_next = seg_normals[(k + 1) % n_seg]
             v = n + n_next
             nv = np.hypot(*v)
             nn[-1] = v / nv if nv > 1e-12 else n
+            t_next = b_pts[(k + 1) % n_seg] - a_pts[(k + 1) % n_seg]
+            convex[-1] = t[0] * t_next[1] - t[1] * t_next[0] < 0.0  # a right turn: away from the fluid
         pos.append(p - offset * nn)
         nor.append(nn)
-    pos = np.vstack(pos)
-    nor = np.vstack(nor)
-    return pos, nor
+        cvx.append(convex)
+    return np.vstack(pos), np.vstack(nor), np.concatenate(cvx)
 
 
 class RepulsiveConfig(PluginConfig):
@@ -86,8 +92,8 @@ class Repulsive(Boundary):
 
     def discretise(self, points, dx, closed=False):
         spacing = self.config.spacing_factor * dx
-        pos, nor = polyline_layer(points, spacing, 0.0, closed)
-        return pos, nor, np.full(len(pos), spacing), np.zeros(len(pos))
+        pos, nor, convex = polyline_layer(points, spacing, 0.0, closed)
+        return pos, nor, np.full(len(pos), spacing), np.where(convex, -np.inf, 0.0)
 
     def build(self, ctx):
         c = self.config
@@ -153,10 +159,10 @@ class Dynamic(Boundary):
         pos, nor, depth = [], [], []
         for k in range(self.config.layers):
             off = (k + 0.5) * dx
-            p, n = polyline_layer(points, dx, off, closed)
+            p, n, convex = polyline_layer(points, dx, off, closed)
             pos.append(p)
             nor.append(n)
-            depth.append(np.full(len(p), off))
+            depth.append(np.where(convex, -np.inf, off))
         pos = np.vstack(pos)
         return pos, np.vstack(nor), np.full(len(pos), dx), np.concatenate(depth)
 

@@ -140,7 +140,9 @@ class Boundary(Plugin):
         segment, walking from one point to the next).
 
         Returns ``(positions (m, dim), normals (m, dim), spacing (m,), depth (m,))`` where the normals
-        point into the fluid and ``depth`` is each particle's distance behind the wall line (m).
+        point into the fluid and ``depth`` is each particle's distance behind the wall line (m); a
+        fluid particle closer than ``depth`` along the normal has crossed the wall (``-inf``: never,
+        for particles at convex corners whose mean normal does not bound the solid).
         """
 
     def build(self, ctx: "BuildContext"):

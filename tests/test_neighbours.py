@@ -41,3 +41,16 @@ def test_particles_outside_are_counted_and_clamped():
             np.zeros(n, np.int64), np.zeros(n, np.int8))
     assert bin_particles(pos, grid.lower, 4.0, grid.shape, *args) == 2
     assert list(args[4]) == [0, 1, 1]
+
+
+def test_convex_corners_do_not_flag_crossings():
+    """At the crest's back edge (a convex corner) water flowing over the top is not 'behind' the wall."""
+    from sphframe_plugins.boundaries import Repulsive
+
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, -1.0]])  # crest top, then a drop (fluid above/left)
+    pos, nor, spacing, depth = Repulsive().discretise(pts, 0.1)
+    corner = np.argmin(np.hypot(pos[:, 0] - 1.0, pos[:, 1]))
+    assert depth[corner] == -np.inf and np.isfinite(np.delete(depth, corner)).all()
+    tank = np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])  # concave corners keep the check
+    _, _, _, d = Repulsive().discretise(tank, 0.1)
+    assert np.isfinite(d).all()
