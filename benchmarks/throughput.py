@@ -60,11 +60,22 @@ def child(n_fluid: int, threads: list[int], steps: int, blocks: int, extra: list
             per_step.append((time.perf_counter() - t0) / steps)
         sim.step_count += steps * blocks
         med = float(np.median(per_step))
+        t_bin, t_rates = [], []
+        for _ in range(max(3, blocks)):
+            t0 = time.perf_counter()
+            sim.bin()
+            t_bin.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            sim.compute_rates()  # bins again, then the composed loop
+            t_rates.append(time.perf_counter() - t0 - t_bin[-1])
+        t_bin, t_rates = float(np.median(t_bin)), float(np.median(t_rates))
+        split = dict(neighbour_ms=2e3 * t_bin, rates_ms=2e3 * t_rates,
+                     integration_ms=1e3 * max(med - 2 * (t_bin + t_rates), 0.0))
         rows.append(dict(n_fluid=sim.state.count(0), n_total=sim.state.n, dx=dx, threads=nt,
                          seconds_per_step=med, particle_steps_per_s=sim.state.n / med,
                          fluid_particle_steps_per_s=sim.state.count(0) / med,
                          build_s=t_build, first_step_s=t_compile,
-                         spread=float((max(per_step) - min(per_step)) / med)))
+                         spread=float((max(per_step) - min(per_step)) / med), **split))
     print(json.dumps(rows))
 
 
@@ -85,7 +96,8 @@ def main():
     env = dict(os.environ, NUMBA_NUM_THREADS=str(max(args.threads)))
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"python {platform.python_version()}; overrides {args.set or 'none'}")
-    print(f"{'fluid':>9} {'total':>9} {'thr':>3} {'ms/step':>9} {'Mpart-steps/s':>14} {'first step s':>12} {'spread':>7}")
+    print(f"{'fluid':>9} {'total':>9} {'thr':>3} {'ms/step':>9} {'Mpart-steps/s':>14} {'first step s':>12} "
+          f"{'spread':>7}  per step: neighbours / rates / integration (ms)")
     out_rows = []
     for n in args.sizes:
         steps = args.steps or max(5, int(4_000_000 / n))
@@ -100,7 +112,8 @@ def main():
         rows = json.loads(res.stdout.strip().splitlines()[-1])
         for r in rows:
             print(f"{r['n_fluid']:>9} {r['n_total']:>9} {r['threads']:>3} {1e3 * r['seconds_per_step']:>9.2f} "
-                  f"{r['particle_steps_per_s'] / 1e6:>14.3f} {r['first_step_s']:>12.1f} {r['spread']:>7.2f}")
+                  f"{r['particle_steps_per_s'] / 1e6:>14.3f} {r['first_step_s']:>12.1f} {r['spread']:>7.2f}  "
+                  f"{r['neighbour_ms']:.2f} / {r['rates_ms']:.2f} / {r['integration_ms']:.2f}")
             r["overrides"] = " ".join(args.set)
             out_rows.append(r)
     Path(args.csv).parent.mkdir(parents=True, exist_ok=True)
