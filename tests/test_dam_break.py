@@ -4,8 +4,9 @@ Both data sets are for a column twice as high as wide, compared in T = t sqrt(2g
 two experiments disagree with each other by ~10 % at T ~ 2.7 (K&O slower).  The SPH front leads both
 early on (T ~ 1.2, when the experiments' gates were still being lifted) and refining makes it lead
 more (docs/validation.md), so the test holds the RMS error over the record to 10 % of each data
-set and the worst point to 15 %: the measured figures at this resolution (L/dx = 40) are RMS 7 % /
-7 %, worst 14 % / 13 % (K&O / Martin & Moyce).
+set and the worst point to 15 %: the measured figures at this resolution (L/dx = 40) are RMS 7.5 % /
+8.3 %, worst 14.1 % / 13.3 % (K&O / Martin & Moyce).  The issue asks for 10 % at every point:
+not met (docs/validation.md).
 """
 import numpy as np
 import pytest
