@@ -51,7 +51,8 @@ PRESETS = {
 }
 
 
-def _reference_csv(name):
+def reference_data(name):
+    """A reference CSV of ``validation/data`` as a dict of columns (comment lines start with #)."""
     lines = [l for l in (ROOT / "validation" / "data" / name).read_text().splitlines()
              if l and not l.startswith("#")]
     head = lines[0].split(",")
@@ -72,7 +73,7 @@ def _dam_break(resolution: int, overrides, out: Path):
 
         _, d = read_probe(out, "front")
         T = d[:, 0] * np.sqrt(2 * 9.81 / L)
-        ko = _reference_csv("koshizuka_oka_1996_front.csv")
+        ko = reference_data("koshizuka_oka_1996_front.csv")
         e = np.interp(ko["T"], T, d[:, 1] / L) / ko["Z"] - 1.0
         return float(np.sqrt(np.mean(e**2)))
 

@@ -14,15 +14,13 @@ import pytest
 numba.set_num_threads(1)
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = ROOT / "validation" / "data"
 
 
 def load_csv(name):
-    """Reference CSV (comment lines start with #, first non-comment line is the header)."""
-    lines = [l for l in (DATA / name).read_text().splitlines() if l and not l.startswith("#")]
-    header = lines[0].split(",")
-    rows = np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
-    return {h: rows[:, k] for k, h in enumerate(header)}
+    """Reference CSV from validation/data (the same reader the study and validation scripts use)."""
+    from sphframe.study import reference_data
+
+    return reference_data(name)
 
 
 @pytest.fixture(scope="session")

@@ -26,14 +26,6 @@ CONFIGS = {
 }
 
 
-def load(name):
-    lines = [l for l in (ROOT / "validation" / "data" / name).read_text().splitlines()
-             if l and not l.startswith("#")]
-    head = lines[0].split(",")
-    rows = np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
-    return {h: rows[:, k] for k, h in enumerate(head)}
-
-
 def errors(T, Z, ref):
     keep = ref["T"] <= T[-1]
     e = np.interp(ref["T"][keep], T, Z) / ref["Z"][keep] - 1.0
@@ -66,7 +58,9 @@ def main():
     args = ap.parse_args()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    ko, mm = load("koshizuka_oka_1996_front.csv"), load("martin_moyce_1952_n2_2.csv")
+    from sphframe.study import reference_data
+
+    ko, mm = reference_data("koshizuka_oka_1996_front.csv"), reference_data("martin_moyce_1952_n2_2.csv")
     threads = os.environ.get("NUMBA_NUM_THREADS", str(os.cpu_count()))
     rows, curves = [], []
     for cfg in args.configs:
