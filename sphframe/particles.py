@@ -60,6 +60,3 @@ class ParticleArrays:
         result = cls(**out)
         result.pid = np.arange(result.n, dtype=np.int64)
         return result
-
-    def select(self, mask: np.ndarray) -> "ParticleArrays":
-        return ParticleArrays(**{f.name: np.ascontiguousarray(getattr(self, f.name)[..., mask]) for f in fields(self)})

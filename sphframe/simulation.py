@@ -26,7 +26,7 @@ from .engine import build_physics
 from .interfaces import Probe
 from .neighbours import REACH, CellGrid, Permuter, bin_particles
 from .output import OutputWriter, versions
-from .particles import FLUID, KIND_NAMES, PADDLE
+from .particles import FLUID, KIND_NAMES
 from .registry import PluginError, get_registry
 
 
@@ -55,11 +55,12 @@ class RunResult:
     time: float
     wall_time: float
     output: Path | None
+    particles: int = 0
     message: str = ""
 
     @property
-    def particle_steps_per_second(self):
-        return self._ps / self.wall_time if self.wall_time > 0 else float("nan")
+    def particle_steps_per_second(self) -> float:
+        return self.particles * self.steps / self.wall_time if self.wall_time > 0 else float("nan")
 
 
 @njit(cache=True)
@@ -400,8 +401,8 @@ class Simulation:
                 writer.close(status, message, steps=self.step_count, time=self.time, wall_time=wall,
                              evaluations=self.evaluations)
             self.wall_time = wall
-        result = RunResult(status, self.step_count, self.time, wall, writer.path if writer else None, message)
-        result._ps = n * self.step_count
+        result = RunResult(status, self.step_count, self.time, wall, writer.path if writer else None,
+                           particles=n, message=message)
         if progress is not None:
             progress(self._progress_info(wall, sim_t0, n))
         return result
