@@ -47,6 +47,11 @@ probes:
   - {type: gauge, name: incident, x: [5.0], interval: 0.01}       # on the flat: the generated wave
   - {type: overtopping, name: overtopping, x: 29.8, interval: 0.01}   # crest start: 10 + 18.675 + 1.125 m
   - {type: energy, interval: 0.1}
+stability:
+  # A particle driven through a repulsive wall by a breaking impact (or thrown out of the box) is
+  # taken out and logged in the output's `lost` table instead of stopping a long run; more than
+  # 0.1 % of the fluid lost still stops it.  `sphframe analyse` reports the lost volume.
+  lost_particles: remove
 time:
   end: 60.0                    # s (paper)
   output_interval: 0.5

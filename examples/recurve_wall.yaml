@@ -45,6 +45,11 @@ probes:
   - {type: gauge, name: gauges, x: [5.0, 15.0, 25.0, 35.0], interval: 0.02}   # m; 35 m: 3 m deep on the ramp
   - {type: overtopping, name: overtopping, x: 47.0, y_min: 8.0, interval: 0.01}   # over the lip
   - {type: energy, interval: 0.1}
+stability:
+  # A particle driven through a repulsive wall by a breaking impact (or thrown out of the box) is
+  # taken out and logged in the output's `lost` table instead of stopping a long run; more than
+  # 0.1 % of the fluid lost still stops it.  `sphframe analyse` reports the lost volume.
+  lost_particles: remove
 time:
   end: 35.0                    # s (paper)
   output_interval: 0.25

@@ -59,6 +59,11 @@ probes:
   - {type: gauge, name: gauges, x: [1.5, 6.0, 12.0, 18.0], interval: 0.02}   # m; 1.5 m: the generated wave
   - {type: overtopping, name: overtopping, x: 28.5, interval: 0.01}         # m: crest start, configuration 1
   - {type: energy, interval: 0.1}
+stability:
+  # A particle driven through a repulsive wall by a breaking impact (or thrown out of the box) is
+  # taken out and logged in the output's `lost` table instead of stopping a long run; more than
+  # 0.1 % of the fluid lost still stops it.  `sphframe analyse` reports the lost volume.
+  lost_particles: remove
 time:
   end: 50.0                    # s (paper)
   output_interval: 0.5

@@ -93,7 +93,12 @@ class Repulsive(Boundary):
     def discretise(self, points, dx, closed=False):
         spacing = self.config.spacing_factor * dx
         pos, nor, convex = polyline_layer(points, spacing, 0.0, closed)
-        return pos, nor, np.full(len(pos), spacing), np.where(convex, -np.inf, 0.0)
+        # A fluid particle has crossed once it is half a particle spacing behind the wall line: the
+        # force acts only in front of the line, so one that far behind is not pushed back.  Closer
+        # to the line is a graze (at a crest edge a jet's particle can cut the corner by a few
+        # hundredths of dx and come out above the crest); a particle moves < 0.05 dx per step, so
+        # one truly going through is still caught within the wall's kernel reach.
+        return pos, nor, np.full(len(pos), spacing), np.where(convex, -np.inf, -0.5 * dx)
 
     def build(self, ctx):
         c = self.config
@@ -162,7 +167,7 @@ class Dynamic(Boundary):
             p, n, convex = polyline_layer(points, dx, off, closed)
             pos.append(p)
             nor.append(n)
-            depth.append(np.where(convex, -np.inf, off))
+            depth.append(np.where(convex, -np.inf, off - 0.5 * dx))  # crossed: dx/2 behind the wall line
         pos = np.vstack(pos)
         return pos, np.vstack(nor), np.full(len(pos), dx), np.concatenate(depth)
 

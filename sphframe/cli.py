@@ -28,6 +28,8 @@ def _progress_printer(stream):
         line = (f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | "
                 f"steps {info['steps']} | {info['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s | "
                 f"ETA {_fmt_time(info['eta'])}")
+        if info.get("lost"):
+            line += f" | {info['lost']} lost"
         stream.write("\r" + line if stream.isatty() else line + "\n")
         stream.flush()
 
@@ -52,6 +54,11 @@ def cmd_run(args) -> int:
     print(f"\ndone: {result.steps} steps to t = {result.time:.4g} s in {result.wall_time:.1f} s wall "
           f"({s.n * result.steps / max(result.wall_time, 1e-9) / 1e6:.2f} M particle-steps/s); "
           f"output {result.output}")
+    if result.lost:
+        m = sum(float(s.mass[s.pid == r[2]][0]) for r in sim.lost)
+        unit = "kg/m (per unit width)" if s.pos.shape[0] == 2 else "kg"
+        print(f"{result.lost} fluid particles removed (stability.lost_particles: remove): {m:.4g} {unit} "
+              f"of water; each is listed in the output's `lost` table")
     return 0
 
 

@@ -115,6 +115,13 @@ class Stability(_Model):
     density_min: float = Field(0.8, gt=0.0, lt=1.0, description="lowest allowed rho/rho0 (-)")
     density_max: float = Field(1.2, gt=1.0, description="highest allowed rho/rho0 (-)")
     check_every: int = Field(1, ge=1, description="check for blow-up every this many steps (-)")
+    lost_particles: Literal["stop", "remove"] = Field(
+        "stop", description="a fluid particle that crosses a wall or leaves the domain: 'stop' the run "
+        "with a diagnostic, or 'remove' it (SPHysics/DualSPHysics practice: the run goes on, each "
+        "removal is logged in the output's `lost` table and the fluid mass drops by its mass)")
+    max_lost_fraction: float = Field(
+        1.0e-3, ge=0.0, le=1.0, description="with lost_particles: remove, stop once more than this "
+        "fraction of the fluid particles has been removed (-)")
 
 
 class Relaxation(_Model):

@@ -140,9 +140,11 @@ class Boundary(Plugin):
         segment, walking from one point to the next).
 
         Returns ``(positions (m, dim), normals (m, dim), spacing (m,), depth (m,))`` where the normals
-        point into the fluid and ``depth`` is each particle's distance behind the wall line (m); a
-        fluid particle closer than ``depth`` along the normal has crossed the wall (``-inf``: never,
-        for particles at convex corners whose mean normal does not bound the solid).
+        point into the fluid and ``depth`` (m) is the crossing threshold: a fluid particle whose offset
+        from a wall particle along its normal is below ``depth`` has crossed the wall.  The built-in
+        plugins use (distance of the particle behind the wall line) - dx/2, so a graze of less than
+        half a spacing is tolerated; ``-inf`` means never, for particles at convex corners whose
+        mean normal does not bound the solid.
         """
 
     def build(self, ctx: "BuildContext"):

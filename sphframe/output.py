@@ -121,6 +121,17 @@ class OutputWriter:
         for name in self._probes:
             self._flush_probe(name)
 
+    def write_lost(self, rows):
+        """The ``lost`` table: one row per removed fluid particle (time s, step, pid, x, y, z m) and
+        the reason in ``lost_reason`` (stability.lost_particles: remove); empty when none was."""
+        if "lost" in self.f:
+            del self.f["lost"], self.f["lost_reason"]
+        data = np.array([r[:6] for r in rows], float).reshape(-1, 6)
+        ds = self.f.create_dataset("lost", data=data)
+        ds.attrs["columns"] = json.dumps(["time", "step", "pid", "x", "y", "z"])
+        ds.attrs["units"] = json.dumps(["s", "-", "-", "m", "m", "m"])
+        self.f.create_dataset("lost_reason", data=[r[6] for r in rows], dtype=h5py.string_dtype())
+
     def close(self, status: str, message: str = "", **attrs):
         if self.f is None:
             return

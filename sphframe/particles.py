@@ -13,7 +13,8 @@ FLUID = 0  #: a fluid particle
 WALL = 1  #: a fixed wall particle
 PADDLE = 2  #: a wall particle moved by a wavemaker
 
-KIND_NAMES = {FLUID: "fluid", WALL: "wall", PADDLE: "paddle"}
+LOST = 3  #: a fluid particle taken out of the run (stability.lost_particles: remove)
+KIND_NAMES = {FLUID: "fluid", WALL: "wall", PADDLE: "paddle", LOST: "lost"}
 
 
 @dataclass

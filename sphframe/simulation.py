@@ -26,7 +26,7 @@ from .engine import build_physics
 from .interfaces import Probe
 from .neighbours import REACH, CellGrid, Permuter, bin_particles
 from .output import OutputWriter, versions
-from .particles import FLUID, KIND_NAMES
+from .particles import FLUID, KIND_NAMES, LOST
 from .registry import PluginError, get_registry
 
 
@@ -57,6 +57,7 @@ class RunResult:
     output: Path | None
     particles: int = 0
     message: str = ""
+    lost: int = 0  # fluid particles removed (stability.lost_particles: remove)
 
     @property
     def particle_steps_per_second(self) -> float:
@@ -215,6 +216,9 @@ class Simulation:
         self.step_count = 0
         self.dt = 0.0
         self.evaluations = 0
+        self.lost: list[tuple] = []  # (time s, step, pid, x, y, z m, reason) of each removed particle
+        self._park = self.lower - 10.0 * self.ctx.support  # where removed particles are kept
+        self._max_lost = int(exp.stability.max_lost_fraction * self.state.count(FLUID))
         self._output_path = output_path
         self._overwrite = overwrite
         self.integrator.setup(self)
@@ -276,26 +280,53 @@ class Simulation:
         raise SimulationError(f"t = {self.time:.6g} s, step {self.step_count}: {message}")
 
     def check(self):
+        """Stop on NaN, a density out of band, a particle leaving the domain or crossing a wall; with
+        ``stability.lost_particles: remove`` the last two take the particle out instead."""
         s, st = self.state, self.exp.stability
         rho0 = self.ctx.rho0
-        code, i = check_state(s.pos, s.vel, s.rho, s.kind, self.rates.flags, self.lower, self.upper,
-                              st.density_min * rho0, st.density_max * rho0)
-        if code == 0:
-            return
-        where = f"fluid particle {int(s.pid[i])} at {np.round(s.pos[:, i], 5).tolist()} m"
+        while True:
+            code, i = check_state(s.pos, s.vel, s.rho, s.kind, self.rates.flags, self.lower, self.upper,
+                                  st.density_min * rho0, st.density_max * rho0)
+            if code == 0:
+                return
+            what = self._diagnose(code, i)
+            if code in (2, 4) and st.lost_particles == "remove":
+                self.remove_particle(i, what)
+                continue
+            self.fail(f"fluid particle {int(s.pid[i])} at {np.round(s.pos[:, i], 5).tolist()} m: {what}")
+
+    def _diagnose(self, code, i):
+        s, st = self.state, self.exp.stability
         if code == 1:
-            what = "non-finite position, velocity or density (NaN/inf)"
-        elif code == 2:
-            what = f"left the domain {self.lower.round(4).tolist()}..{self.upper.round(4).tolist()} m"
-        elif code == 3:
-            what = (f"density {s.rho[i]:.2f} kg/m^3 outside the band [{st.density_min}, "
+            return "non-finite position, velocity or density (NaN/inf)"
+        if code == 2:
+            return f"left the domain {self.lower.round(4).tolist()}..{self.upper.round(4).tolist()} m"
+        if code == 3:
+            return (f"density {s.rho[i]:.2f} kg/m^3 outside the band [{st.density_min}, "
                     f"{st.density_max}] x rho0 (try a smaller dx, a higher sound_speed_coefficient or "
                     f"a lower CFL)")
-        else:
-            j = int(self.rates.flags[i]) - 1
-            what = (f"crossed the wall at wall particle {int(s.pid[j])} "
-                    f"({np.round(s.pos[:, j], 5).tolist()} m, {KIND_NAMES[int(s.kind[j])]})")
-        self.fail(f"{where}: {what}")
+        j = int(self.rates.flags[i]) - 1
+        return (f"crossed the wall at wall particle {int(s.pid[j])} "
+                f"({np.round(s.pos[:, j], 5).tolist()} m, {KIND_NAMES[int(s.kind[j])]})")
+
+    def remove_particle(self, i, reason: str):
+        """Take fluid particle ``i`` out of the run: it becomes kind ``lost``, parked outside the domain
+        (beyond every neighbour's reach), at rest and without wall data; its removal is logged."""
+        s = self.state
+        xyz = [float(v) for v in s.pos[:, i]] + [0.0] * (3 - s.pos.shape[0])
+        self.lost.append((self.time, self.step_count, int(s.pid[i]), *xyz, reason))
+        s.kind[i] = LOST
+        s.pos[:, i] = self._park
+        s.vel[:, i] = 0.0
+        s.normal[:, i] = 0.0
+        s.spacing[i] = 0.0
+        s.depth[i] = -np.inf
+        self.rates.flags[i] = 0
+        if len(self.lost) > self._max_lost:
+            self.fail(f"{len(self.lost)} fluid particles removed, more than stability.max_lost_fraction = "
+                      f"{self.exp.stability.max_lost_fraction} of the fluid; the last: pid {int(s.pid[i])} at "
+                      f"{np.round(xyz[:s.pos.shape[0]], 5).tolist()} m, {reason} (a smaller dx, dynamic walls "
+                      f"or a lower CFL keep particles in; raise max_lost_fraction to accept more loss)")
 
     # ---- output ------------------------------------------------------------------------------------
     def output_path(self) -> Path:
@@ -313,7 +344,10 @@ class Simulation:
     def snapshot_fields(self):
         s = self.state
         inv = np.argsort(s.pid, kind="stable")
-        return {"pos": s.pos[:, inv], "vel": s.vel[:, inv], "rho": s.rho[inv],
+        pos = s.pos[:, inv]
+        if self.lost:
+            pos[:, s.kind[inv] == LOST] = np.nan  # removed particles (see the `lost` table)
+        return {"pos": pos, "vel": s.vel[:, inv], "rho": s.rho[inv],
                 "pressure": self.pressure()[inv]}
 
     def _header(self, writer):
@@ -398,11 +432,12 @@ class Simulation:
         finally:
             wall = _time.perf_counter() - t0
             if writer is not None:
+                writer.write_lost(self.lost)
                 writer.close(status, message, steps=self.step_count, time=self.time, wall_time=wall,
-                             evaluations=self.evaluations)
+                             evaluations=self.evaluations, n_lost=len(self.lost))
             self.wall_time = wall
         result = RunResult(status, self.step_count, self.time, wall, writer.path if writer else None,
-                           particles=n, message=message)
+                           particles=n, message=message, lost=len(self.lost))
         if progress is not None:
             progress(self._progress_info(wall, sim_t0, n))
         return result
@@ -413,4 +448,4 @@ class Simulation:
         eta = wall / done * remaining if done > 0 else float("nan")
         return dict(time=self.time, end=self.exp.time.end, dt=self.dt, steps=self.step_count,
                     particle_steps_per_s=n * self.step_count / wall if wall > 0 else 0.0, eta=eta,
-                    wall=wall)
+                    wall=wall, lost=len(self.lost))

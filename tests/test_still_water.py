@@ -1,6 +1,8 @@
 """Hydrostatic tank, with the walls of each boundary plugin: after settling, the interior pressure is
 rho g (H - y) to 5 % (L2 over particles), the initial transient decays, and no particle crosses a
 wall (the run checks that every step and would raise)."""
+import json
+
 import numpy as np
 import pytest
 
@@ -63,3 +65,85 @@ def test_no_particle_crossed_a_wall(settled):
     f = s.kind == 0
     assert (s.pos[0, f] > 0).all() and (s.pos[0, f] < WIDTH).all() and (s.pos[1, f] > 0).all()
     assert not sim.rates.flags.any()
+
+
+@pytest.mark.parametrize("boundary", ["repulsive", "dynamic"])
+def test_wall_crossing_is_caught_beyond_the_tolerance_only(boundary):
+    """A fluid particle a few hundredths of dx behind the bed line (a jet grazing a crest edge) is
+    not a crossing; one more than half a particle spacing behind it is, and the run stops
+    naming that particle and the wall particle it went through."""
+    from sphframe.simulation import SimulationError
+
+    exp = make_experiment(
+        name="cross", dx=0.05, boundary={"type": boundary},
+        scene=[{"type": "tank", "lower": [0, 0], "upper": [0.5, 0.4]},
+               {"type": "fluid_block", "lower": [0, 0], "upper": [0.5, 0.2]}],
+        time={"end": 1.0}, output={"path": None})
+    sim = Simulation(exp)
+    s = sim.state
+    fluid = np.flatnonzero(s.kind == 0)
+    bed = np.flatnonzero((s.kind != 0) & (np.abs(s.normal[1] - 1.0) < 1e-12))
+    line = s.pos[1, bed].max() + (0.5 * 0.05 if boundary == "dynamic" else 0.0)  # the bed's wall line
+    i = fluid[np.argmin(np.abs(s.pos[0, fluid] - 0.25) + s.pos[1, fluid])]  # a bottom particle mid-tank
+    x_wall = s.pos[0, bed][np.argmin(np.abs(s.pos[0, bed] - s.pos[0, i]))]
+    s.pos[0, i] = x_wall
+    s.pos[1, i] = line - 0.2 * 0.05
+    sim.compute_rates()
+    sim.check()  # a graze: no error
+    s.pos[1, i] = line - 0.6 * 0.05
+    sim.compute_rates()
+    with pytest.raises(SimulationError, match=rf"fluid particle {int(s.pid[i])} .*crossed the wall"):
+        sim.check()
+
+
+def test_lost_particles_can_be_removed_instead_of_stopping(tmp_path):
+    """stability.lost_particles: remove -- a particle pushed through the bed (and one thrown out of
+    the domain) is taken out: the run goes on, the removals are in the output's `lost` table with
+    the reason, the fluid mass drops by exactly their mass, their snapshot positions are NaN; past
+    max_lost_fraction the run stops naming that field."""
+    import h5py
+
+    from sphframe.simulation import SimulationError
+
+    def build(path, max_lost):
+        exp = make_experiment(
+            name="lost", dx=0.05, stability={"lost_particles": "remove", "max_lost_fraction": max_lost},
+            scene=[{"type": "tank", "lower": [0, 0], "upper": [0.5, 0.4]},
+                   {"type": "fluid_block", "lower": [0, 0], "upper": [0.5, 0.2]}],
+            probes=[{"type": "monitor", "interval": 0.01}],
+            time={"end": 0.02, "output_interval": 0.01}, output={"path": str(path)})
+        return Simulation(exp)
+
+    sim = build(tmp_path / "lost.h5", 0.05)  # 40 fluid particles: up to 2 may go
+    s = sim.state
+    fluid = np.flatnonzero(s.kind == 0)
+    a, b = fluid[0], fluid[-1]
+    pid_a, pid_b = int(s.pid[a]), int(s.pid[b])
+    bed = np.flatnonzero((s.kind != 0) & (np.abs(s.normal[1] - 1.0) < 1e-12))
+    s.pos[:, a] = [s.pos[0, bed[len(bed) // 2]], s.pos[1, bed].max() - 0.03]  # 0.6 dx behind the bed
+    s.pos[1, b] = 5.0  # far above the domain
+    mass0, mass_lost = s.mass[s.kind == 0].sum(), s.mass[a] + s.mass[b]
+    result = sim.run()
+    assert result.status == "completed" and result.lost == 2
+    with h5py.File(tmp_path / "lost.h5") as f:
+        lost = f["lost"][...]
+        reasons = [r.decode() if isinstance(r, bytes) else r for r in f["lost_reason"][...]]
+        assert sorted(lost[:, 2].astype(int).tolist()) == sorted([pid_a, pid_b])
+        assert any("crossed the wall" in r for r in reasons) and any("left the domain" in r for r in reasons)
+        assert f.attrs["n_lost"] == 2
+        last = f["snapshots"][sorted(f["snapshots"])[-1]]["pos"][...]
+        assert np.isnan(last[:, [pid_a, pid_b]]).all() and np.isfinite(np.delete(last, [pid_a, pid_b], 1)).all()
+        cols = json.loads(f["probes/monitor"].attrs["columns"])
+        mon = f["probes/monitor"][...]
+    m = mon[:, cols.index("fluid_mass")]
+    assert m[0] == pytest.approx(mass0, rel=1e-12) and m[-1] == pytest.approx(mass0 - mass_lost, rel=1e-12)
+    from sphframe.analysis.run import analyse_run
+
+    notes = analyse_run(tmp_path / "lost.h5", verbose=False).notes
+    volume = mass_lost / 1000.0
+    assert any(f"2 fluid particles were removed" in n and f"{volume:.4g} m^3/m" in n for n in notes), notes
+    # one removal too many: a clear stop that names the limit
+    sim = build(tmp_path / "lost2.h5", 0.0)
+    sim.state.pos[1, np.flatnonzero(sim.state.kind == 0)[-1]] = 5.0
+    with pytest.raises(SimulationError, match=r"1 fluid particles removed.*stability.max_lost_fraction"):
+        sim.run()

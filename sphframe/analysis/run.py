@@ -81,6 +81,8 @@ class RunFile:
     experiment: dict
     meta: dict  # /meta/<key> -> attrs
     probes: dict[str, ProbeRecord]
+    lost: int = 0  # fluid particles removed during the run (the `lost` table)
+    lost_volume: float = 0.0  # their volume m / rho0 (m^3/m in 2D, m^3 in 3D)
 
 
 def _decode(v):
@@ -132,7 +134,14 @@ def read_run(path) -> RunFile:
                     cfg = {}
                 probes[name] = ProbeRecord(name, str(_decode(ds.attrs.get("type", ""))), cols, units,
                                            cfg, ds[...])
-    return RunFile(path, attrs, experiment, meta, probes)
+        lost, lost_volume = 0, 0.0
+        if "lost" in f and f["lost"].shape[0] and "particles" in f:
+            pids = f["lost"][:, 2].astype(np.int64)
+            pid, mass = f["particles/pid"][...], f["particles/mass"][...]
+            by_pid = dict(zip(pid.tolist(), mass.tolist()))
+            lost = int(pids.size)
+            lost_volume = sum(by_pid.get(int(p), 0.0) for p in pids) / float(attrs.get("rho0", 1000.0))
+    return RunFile(path, attrs, experiment, meta, probes, lost, lost_volume)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -430,6 +439,13 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
 
     if not gauges and not overtopping and not walls:
         notes.append("no gauge (eta* columns), overtopping or wall_force probe in the file")
+    if run.lost:
+        unit = "m^3/m" if dim == 2 else "m^3"
+        line = (f"{run.lost} fluid particles were removed during the run (stability.lost_particles: "
+                f"remove; the `lost` table): {run.lost_volume:.4g} {unit} of water")
+        if overtopping:
+            line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
+        notes.append(line)
     result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
                          gauges, overtopping, walls, notes)
     if verbose:
