@@ -268,11 +268,13 @@ def test_waves_have_the_paddle_period(measured):
 def test_paddles_make_the_linear_theory_height(measured):
     """Each paddle's wave height against linear theory (Biesel), and the three against each other.
 
-    At this test resolution (H = 2 dx, h = 10 dx) the engine's waves come out low and lose height as
-    they travel: 0.7-0.9 of linear theory at 0.2-0.5 L for every paddle type, at dx = h/10 to h/20
-    and with either boundary plugin, and the still water itself carries +-0.25 dx of surface noise
-    from the initial wall transients (see the report of issue 3).  So the absolute check allows
-    0.65-1.1, and the sharp check is the comparison between paddles: they share the flume, the wave
+    At this default-suite resolution (H = 2 dx, h = 10 dx) the repulsive paddles make 0.77-0.82 of
+    linear theory at 0.2-0.3 L (dynamic walls: 0.88-0.91), and the still water carries +-0.25 dx of
+    surface noise from the initial wall transients.  At dx = h/20 the same paddles make 0.95-1.03
+    (the opt-in test below, the acceptance check), so the deficit here is resolution.  The waves
+    also lose height as they travel, by about 25 % per wavelength at h/10 and h/20 alike (see
+    docs/validation.md), which is why the gauges sit close to the paddle.  So the absolute check
+    here allows 0.65-1.1, and the sharp check is the comparison between paddles: they share the flume, the wave
     and the propagation loss, so a wrong transfer function (the flap needs 1.8x the piston's stroke,
     the flexible paddle 1.4x) or a stroke/amplitude mix-up (2x) shows as a mismatch far beyond the
     12 % allowed."""
@@ -282,6 +284,44 @@ def test_paddles_make_the_linear_theory_height(measured):
     ref = np.mean(list(heights.values()))
     for kind, ratio in heights.items():
         assert abs(ratio / ref - 1) < 0.12, f"{kind}: H / H_linear = {ratio:.3f} vs the mean {ref:.3f}"
+
+
+# ---- the acceptance resolution: dx = h/20 (H = 4 dx), opt-in (about 3 min on one thread) ----------
+# Same wave and paddles; shorter flumes (1.4 L: the end wall's reflection reaches the gauge at 0.2 L
+# after 3.6 T) and a shorter run (3.6 T).  The generated wave is read 0.2 L = 1.05 h from the paddle,
+# where the evanescent modes are below 1 % and the propagation loss (see above) has not yet set in.
+@pytest.mark.validation
+def test_paddles_make_the_linear_theory_height_at_h_over_20(tmp_path):
+    from sphframe.analysis.waves import zero_crossing
+    from sphframe.output import read_probe
+    from sphframe.simulation import Simulation
+
+    res, length, end, at = 20, 1.4 * WAVELENGTH, 3.6 * PERIOD, 0.2
+    scene, wavemakers, probes = [], [], []
+    for j, kind in enumerate(KINDS):
+        x0 = j * (length + 1.0)
+        scene.append({"type": "flume", "x0": x0, "still_water_level": H_DEPTH, "behind_paddle": 0.2,
+                      "segments": [{"type": "flat", "length": length}]})
+        wavemakers.append({"type": kind, "x": x0, "period": PERIOD, "height": WAVE_H, "ramp_periods": 1})
+        probes.append({"type": "gauge", "name": kind, "x": [x0 + at * WAVELENGTH], "interval": PERIOD / 40})
+    out = tmp_path / "flumes20.h5"
+    exp = make_experiment(name="flumes20", dx=H_DEPTH / res, scene=scene, wavemakers=wavemakers, probes=probes,
+                          integrator={"type": "predictor_corrector", "cfl": 0.3},
+                          time={"end": end, "output_interval": end}, output={"path": str(out), "snapshots": False})
+    assert Simulation(exp).run().status == "completed"
+    n = 0.5 * (1 + 2 * KH / math.sinh(2 * KH))
+    cg = n * WAVELENGTH / PERIOD
+    ratios = {}
+    for kind in KINDS:
+        data = read_probe(out, kind)[1]
+        t = data[:, 0]
+        keep = (t > PERIOD + at * WAVELENGTH / cg + 0.3 * PERIOD) & (t < (2 * length - at * WAVELENGTH) / cg)
+        heights = np.concatenate([zero_crossing(t[keep], data[keep, 1], kind=k).heights for k in ("up", "down")])
+        assert heights.size >= 2, kind  # up- and down-crossing heights of the full waves (1-2 each)
+        ratios[kind] = heights.mean() / WAVE_H
+    print({k: round(v, 3) for k, v in ratios.items()})
+    for kind, ratio in ratios.items():
+        assert abs(ratio - 1.0) < 0.10, f"{kind}: H / H_linear = {ratio:.3f} at dx = h/20 ({ratios})"
 
 
 def test_far_gauge_reads_still_water_before_the_waves_arrive(flume_run):
