@@ -113,6 +113,8 @@ SCENES = {"dam_break": (_dam_break, "RMS front error vs Koshizuka & Oka", "L/dx"
 
 
 def run_study(scene: str, resolutions, methods: list[Method], out_dir: Path, log=print):
+    import numba
+
     from .simulation import Simulation, SimulationError
 
     if scene not in SCENES:
@@ -137,6 +139,7 @@ def run_study(scene: str, resolutions, methods: list[Method], out_dir: Path, log
             compile_s = first.get("t", t_start) - t_start
             row = dict(scene=scene, method=m.name, overrides=" ".join(m.overrides), resolution=res,
                        particles=sim.state.n, fluid=sim.state.count(0), steps=sim.step_count,
+                       threads=numba.get_num_threads(),
                        wall_s=round(wall - compile_s, 2), first_step_s=round(compile_s, 2), error=err,
                        status=status)
             log(f"{m.name:>16} {res_label}={res:<4} particles={row['particles']:<7} steps={row['steps']:<6} "
