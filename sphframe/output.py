@@ -144,16 +144,30 @@ class OutputWriter:
         self.f = None
 
 
+def open_run(path):
+    """Open a run file for reading, also while its run is still writing it.
+
+    The writer holds HDF5's file lock; a reader then opens without locking and sees what the
+    writer last flushed (after every snapshot, and every 256 rows of each probe), with the root
+    attribute ``status`` still ``running``."""
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        if "lock" not in str(exc):
+            raise
+        return h5py.File(path, "r", locking=False)
+
+
 def read_probe(path, name):
     """(columns, data) of one probe's time series from a run file."""
-    with h5py.File(path, "r") as f:
+    with open_run(path) as f:
         ds = f["probes"][name]
         return json.loads(ds.attrs["columns"]), ds[...]
 
 
 def read_snapshots(path):
     """Iterate (time, dict of arrays) over the snapshots of a run file."""
-    with h5py.File(path, "r") as f:
+    with open_run(path) as f:
         kind = f["particles/kind"][...]
         for key in sorted(f["snapshots"]):
             g = f["snapshots"][key]

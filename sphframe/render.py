@@ -34,13 +34,13 @@ def _pyplot():
 
 
 def _open(path):
-    import h5py
+    from .output import open_run
 
     path = Path(path)
     if not path.exists():
         raise RenderError(f"run file {path} does not exist")
     try:
-        return h5py.File(path, "r")
+        return open_run(path)
     except OSError as exc:
         raise RenderError(f"{path} is not a readable HDF5 run file ({exc})") from None
 

@@ -71,3 +71,31 @@ def test_cli_run_shows_progress_and_exit_codes(tmp_path):
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     assert "particle-steps/s" in r.stdout and "ETA" in r.stdout and out.exists()
+
+
+def test_a_running_file_can_be_read_and_analysed(tmp_path):
+    """While the run still writes its file (HDF5's lock held), read_probe, read_snapshots and
+    analyse_run see what was flushed (the snapshots so far and their probe rows), status 'running'."""
+    from sphframe.analysis.run import analyse_run
+    from sphframe.output import read_probe, read_snapshots
+
+    out = tmp_path / "live.h5"
+    seen = {}
+
+    class Peek(Simulation):
+        def on_step(self):
+            if self.step_count == 40:
+                cols, data = read_probe(out, "front")
+                seen["front"] = data
+                seen["snapshots"] = [t for t, _ in read_snapshots(out)]
+                seen["status"] = analyse_run(out, verbose=False).status
+
+    exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
+                          [f"dx={DX}", "time.end=0.02", "time.output_interval=0.002", f"output.path={out}"])
+    sim = Peek(exp)
+    sim.run()
+    assert seen["status"] == "running"
+    assert len(seen["snapshots"]) >= 1 and seen["snapshots"][0] == 0.0
+    assert seen["front"].shape[0] >= 1 and np.isfinite(seen["front"]).all()
+    with h5py.File(out) as f:  # and the finished file is intact
+        assert f.attrs["status"] == "completed" and len(f["snapshots"]) > len(seen["snapshots"])

@@ -97,13 +97,13 @@ def _decode(v):
 
 def read_run(path) -> RunFile:
     """Read the attributes, experiment, meta data and every probe of a run file."""
-    import h5py
+    from ..output import open_run
 
     path = Path(path)
     if not path.exists():
         raise RunAnalysisError(f"run file {path} does not exist")
     try:
-        f = h5py.File(path, "r")
+        f = open_run(path)
     except OSError as exc:
         raise RunAnalysisError(f"{path} is not a readable HDF5 run file ({exc})") from None
     with f:
