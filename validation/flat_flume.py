@@ -34,6 +34,9 @@ def main():
     ap.add_argument("--gauges", type=float, nargs="+", default=[0.2, 0.3, 0.6, 1.0, 1.3],
                     help="gauge positions (wavelengths from the paddle)")
     ap.add_argument("--cfl", type=float, default=0.3)
+    ap.add_argument("--settle", type=float, default=0.0,
+                    help="settling phase (s): kinetic damping (relaxation) with the paddle at rest, "
+                         "the paddle starting at its end; gauge windows shift by it")
     ap.add_argument("--set", default="{}", help="JSON of further experiment fields")
     args = ap.parse_args()
 
@@ -52,14 +55,17 @@ def main():
     cg = 0.5 * (1 + 2 * kh / math.sinh(2 * kh)) * wavelength / period
     extra = json.loads(args.set)
     integrator = extra.pop("integrator", {"type": "predictor_corrector", "cfl": args.cfl})
-    end = args.end * period
+    end = args.end * period + args.settle
+    if args.settle > 0:
+        extra.setdefault("relaxation", {"duration": args.settle})
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "flume.h5"
         exp = make_experiment(
             name="flat_flume", dx=depth / args.res,
             scene=[{"type": "flume", "still_water_level": depth, "behind_paddle": 0.2,
                     "segments": [{"type": "flat", "length": args.length * wavelength}]}],
-            wavemakers=[{"type": args.paddle, "x": 0.0, "period": period, "height": height, "ramp_periods": 1}],
+            wavemakers=[{"type": args.paddle, "x": 0.0, "period": period, "height": height, "ramp_periods": 1,
+                         "start_time": args.settle}],
             probes=[{"type": "gauge", "name": "g", "x": [f * wavelength for f in args.gauges],
                      "interval": period / 40}],
             integrator=integrator, time={"end": end, "output_interval": end},
@@ -69,7 +75,7 @@ def main():
         sim.run()
         wall = time.perf_counter() - t0
         data = read_probe(out, "g")[1]
-    t = data[:, 0]
+    t = data[:, 0] - args.settle
     ratios = []
     for j, f in enumerate(args.gauges):
         keep = (t > period + f * wavelength / cg + 0.3 * period) & (t < (2 * args.length - f) * wavelength / cg)
