@@ -4,7 +4,7 @@
     python validation/lnec.py validation/results/lnec_dx0.04.h5
 
 For the gauges 9.5, 10.0, 10.5 and 11.0 m from the ramp start: zero up-crossing H and T of waves
-1-6 (Table 3 style), their means, and the amplitudes of the main frequency and the next three
+``--first``..``--waves`` (default 1-6, Table 3 style; a gauge with fewer waves uses all it has), their means, and the amplitudes of the main frequency and the next three
 harmonics over those whole periods (Table 5) beside the LNEC measurements and the paper's SPHysics
 values (validation/data/lnec_2to3_harmonics.csv).  Writes validation/results/lnec_harmonics.csv.
 """
@@ -23,7 +23,8 @@ RAMP_START = 10.0  # m: x of the ramp start in examples/lnec_2to3.yaml
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("run", help="run file (HDF5)")
-    ap.add_argument("--waves", type=int, default=6, help="number of waves analysed from the first (default 6)")
+    ap.add_argument("--first", type=int, default=1, help="first wave analysed (1-based; default 1)")
+    ap.add_argument("--waves", type=int, default=6, help="last wave analysed (default 6)")
     ap.add_argument("--out", default=str(ROOT / "validation" / "results" / "lnec_harmonics.csv"))
     args = ap.parse_args()
 
@@ -31,7 +32,7 @@ def main():
     from sphframe.study import reference_data
 
     ref = reference_data("lnec_2to3_harmonics.csv")
-    r = analyse_run(args.run, n1=1, n2=args.waves, verbose=False)
+    r = analyse_run(args.run, n1=args.first, n2=args.waves, verbose=False)
     gauges = {round(g.x - RAMP_START, 3): g for g in r.gauges if g.probe == "gauges"}
     rows = []
     print(f"{args.run}: t = {r.time:.4g} s, status {r.status}")
