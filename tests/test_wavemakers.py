@@ -202,27 +202,31 @@ KINDS = ("piston", "flap", "flexible")
 END = 4.3 * PERIOD
 
 
-@pytest.fixture(scope="module")
-def flume_run(tmp_path_factory):
+def run_three_flumes(out, res, length, end, gauges_at):
+    """Three flat flumes side by side in one simulation, a piston, a flap and a flexible paddle,
+    each asked for the same wave; returns the Simulation and each paddle's gauge records."""
     from sphframe.output import read_probe
     from sphframe.simulation import Simulation
 
     scene, wavemakers, probes = [], [], []
     for j, kind in enumerate(KINDS):
-        x0 = j * (FLUME_L + 1.0)
+        x0 = j * (length + 1.0)
         scene.append({"type": "flume", "x0": x0, "still_water_level": H_DEPTH, "behind_paddle": 0.2,
-                      "segments": [{"type": "flat", "length": FLUME_L}]})
+                      "segments": [{"type": "flat", "length": length}]})
         wavemakers.append({"type": kind, "x": x0, "period": PERIOD, "height": WAVE_H, "ramp_periods": 1})
-        probes.append({"type": "gauge", "name": kind, "x": [x0 + f * WAVELENGTH for f in GAUGE_AT],
+        probes.append({"type": "gauge", "name": kind, "x": [x0 + f * WAVELENGTH for f in gauges_at],
                        "interval": PERIOD / 40})
-    out = tmp_path_factory.mktemp("waves") / "flumes.h5"
-    exp = make_experiment(name="flumes", dx=H_DEPTH / RES, scene=scene, wavemakers=wavemakers, probes=probes,
+    exp = make_experiment(name="flumes", dx=H_DEPTH / res, scene=scene, wavemakers=wavemakers, probes=probes,
                           integrator={"type": "predictor_corrector", "cfl": 0.3},
-                          time={"end": END, "output_interval": END}, output={"path": str(out), "snapshots": False})
+                          time={"end": end, "output_interval": end}, output={"path": str(out), "snapshots": False})
     sim = Simulation(exp)
-    result = sim.run()
-    assert result.status == "completed"
+    assert sim.run().status == "completed"
     return sim, {kind: read_probe(out, kind)[1] for kind in KINDS}
+
+
+@pytest.fixture(scope="module")
+def flume_run(tmp_path_factory):
+    return run_three_flumes(tmp_path_factory.mktemp("waves") / "flumes.h5", RES, FLUME_L, END, GAUGE_AT)
 
 
 def _waves(data, j):
@@ -293,27 +297,14 @@ def test_paddles_make_the_linear_theory_height(measured):
 @pytest.mark.validation
 def test_paddles_make_the_linear_theory_height_at_h_over_20(tmp_path):
     from sphframe.analysis.waves import zero_crossing
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
 
-    res, length, end, at = 20, 1.4 * WAVELENGTH, 3.6 * PERIOD, 0.2
-    scene, wavemakers, probes = [], [], []
-    for j, kind in enumerate(KINDS):
-        x0 = j * (length + 1.0)
-        scene.append({"type": "flume", "x0": x0, "still_water_level": H_DEPTH, "behind_paddle": 0.2,
-                      "segments": [{"type": "flat", "length": length}]})
-        wavemakers.append({"type": kind, "x": x0, "period": PERIOD, "height": WAVE_H, "ramp_periods": 1})
-        probes.append({"type": "gauge", "name": kind, "x": [x0 + at * WAVELENGTH], "interval": PERIOD / 40})
-    out = tmp_path / "flumes20.h5"
-    exp = make_experiment(name="flumes20", dx=H_DEPTH / res, scene=scene, wavemakers=wavemakers, probes=probes,
-                          integrator={"type": "predictor_corrector", "cfl": 0.3},
-                          time={"end": end, "output_interval": end}, output={"path": str(out), "snapshots": False})
-    assert Simulation(exp).run().status == "completed"
+    length, at = 1.4 * WAVELENGTH, 0.2
+    _, series = run_three_flumes(tmp_path / "flumes20.h5", 20, length, 3.6 * PERIOD, (at,))
     n = 0.5 * (1 + 2 * KH / math.sinh(2 * KH))
     cg = n * WAVELENGTH / PERIOD
     ratios = {}
     for kind in KINDS:
-        data = read_probe(out, kind)[1]
+        data = series[kind]
         t = data[:, 0]
         keep = (t > PERIOD + at * WAVELENGTH / cg + 0.3 * PERIOD) & (t < (2 * length - at * WAVELENGTH) / cg)
         heights = np.concatenate([zero_crossing(t[keep], data[keep, 1], kind=k).heights for k in ("up", "down")])
