@@ -55,10 +55,8 @@ def cmd_run(args) -> int:
           f"({s.n * result.steps / max(result.wall_time, 1e-9) / 1e6:.2f} M particle-steps/s); "
           f"output {result.output}")
     if result.lost:
-        m = sum(float(s.mass[s.pid == r[2]][0]) for r in sim.lost)
-        unit = "kg/m (per unit width)" if s.pos.shape[0] == 2 else "kg"
-        print(f"{result.lost} fluid particles removed (stability.lost_particles: remove): {m:.4g} {unit} "
-              f"of water; each is listed in the output's `lost` table")
+        print(f"{result.lost} fluid particles removed (stability.lost_particles: remove): each is in the "
+              f"output's `lost` table; `sphframe analyse` gives their volume")
     return 0
 
 
