@@ -159,6 +159,9 @@ _BASE_FIELDS: dict[str, Any] = dict(
     gravity=(Point, Field([0.0, -9.81], description="gravitational acceleration (m/s^2)")),
     xsph_epsilon=(float, Field(0.0, ge=0.0, le=1.0,
                                description="XSPH coefficient (-); 0 as in the paper (0.5 was unstable near walls)")),
+    density_diffusion=(float, Field(0.0, ge=0.0, le=1.0, description="delta-SPH density diffusion "
+                       "coefficient delta (-), hydrostatic part removed (Fourtakas et al. 2019); 0 = off "
+                       "(the paper), 0.1 usual")),
     shepard_every=(int, Field(0, ge=0, description="apply the Shepard density filter every N steps "
                               "(-); 0 = off, SPHysics uses about 30")),
     resort_every=(int, Field(20, ge=1, description="re-sort particle memory by cell every N steps (-)")),

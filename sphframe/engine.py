@@ -1,9 +1,9 @@
 """Composition of the chosen plugins into specialised compiled loops.
 
-``build_physics(kernel, viscosity, boundary, ctx, xsph_eps)`` returns a :class:`Physics` bundle whose
+``build_physics(kernel, viscosity, boundary, ctx, xsph_eps, delta)`` returns a :class:`Physics` bundle whose
 ``rates`` function is one ``@njit(parallel=True)`` gather loop specialised for that combination: the
 kernel's W and grad W, the viscosity's pair term (and, for SPS, its stress from a first velocity-
-gradient pass), the boundary's wall force and XSPH are inlined, constants (h, c0, B, rho0, gravity,
+gradient pass), the boundary's wall force, XSPH and delta-SPH density diffusion are inlined, constants (h, c0, B, rho0, gravity,
 dimension) are frozen at build time and branches on them vanish at compile time.  Each thread owns
 particle i and only writes i's rates (gather, no scatter races).  Bundles are cached per combination.
 """
@@ -127,18 +127,21 @@ def _cached_njit(key: str, **options):
     return wrap
 
 
-def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0) -> Physics:
+def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0,
+                  delta: float = 0.0) -> Physics:
     """The compiled loops for this plugin combination, built once per (types, configs, constants)."""
-    key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps))
+    key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps), float(delta))
     physics = _CACHE.get(key)
     if physics is None:
         disk_key = repr((key, [_source_digest(p) for p in (kernel, viscosity, boundary)], _core_digest()))
         disk_key = hashlib.sha256(disk_key.encode()).hexdigest()
-        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps), disk_key)
+        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps), float(delta),
+                                          disk_key)
     return physics
 
 
-def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, disk_key: str) -> Physics:
+def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: float,
+             disk_key: str) -> Physics:
     DIM = ctx.dim
     THREE = DIM == 3
     H = ctx.h
@@ -148,6 +151,9 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, disk_ke
     RHO0 = ctx.rho0
     XSPH = eps > 0.0
     EPS = eps
+    DDT = delta > 0.0
+    DDT_C = 2.0 * delta * ctx.h * ctx.c0  # 2 delta h c0 of the Brookshaw Laplacian
+    HYD = ctx.rho0 * ctx.g / ctx.c0**2  # hydrostatic density gradient rho0 g / c0^2 (kg/m^4)
     FLUID_LIKE = boundary.fluid_like
     SPS = viscosity.needs_velocity_gradient
     LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
@@ -317,6 +323,10 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, disk_ke
                             dr += mb * (vx * gx + vy * gy + vz * gz)
                             if is_fluid:
                                 rhoj = rho[j]
+                                if DDT and kj == FLUID:
+                                    # delta-SPH density diffusion, hydrostatic part removed (Fourtakas 2019)
+                                    rv = rz if THREE else ry
+                                    dr += DDT_C * mb / rhoj * (rhoi - rhoj + HYD * rv) * F * r2 / (r2 + ETA2)
                                 pt = mb * (pa + prho2[j])
                                 fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
                                                   ci, csound[j], mb, gx, gy, gz, tau)

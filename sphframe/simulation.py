@@ -195,7 +195,8 @@ class Simulation:
             raise ExperimentError(f"domain {lo.tolist()}..{hi.tolist()} needs {self.grid.n_cells} cells "
                                   f"at dx = {exp.dx} m: shrink the domain")
 
-        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon)
+        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon,
+                                     exp.density_diffusion)
         self.use_xsph = exp.xsph_epsilon > 0.0
         self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
         self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),

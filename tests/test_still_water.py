@@ -13,19 +13,22 @@ from sphframe.simulation import Simulation
 WIDTH, DEPTH, DX = 0.4, 0.3, 0.0125
 
 
-@pytest.fixture(scope="module", params=["repulsive", "dynamic"])
+# (boundary, delta-SPH coefficient): density diffusion must leave the hydrostatic state alone
+@pytest.fixture(scope="module", params=[("repulsive", 0.0), ("dynamic", 0.0), ("dynamic", 0.1)],
+                ids=["repulsive", "dynamic", "dynamic-ddt"])
 def settled(request, tmp_path_factory):
-    out = tmp_path_factory.mktemp("still") / f"{request.param}.h5"
+    boundary, delta = request.param
+    out = tmp_path_factory.mktemp("still") / f"{boundary}{delta}.h5"
     exp = make_experiment(
         name="still_water", dx=DX, sound_speed_coefficient=10.0, shepard_every=30,
         scene=[{"type": "tank", "lower": [0, 0], "upper": [WIDTH, 1.5 * DEPTH]},
                {"type": "fluid_block", "lower": [0, 0], "upper": [WIDTH, DEPTH]}],
-        boundary={"type": request.param}, viscosity={"type": "artificial", "alpha": 0.1},
+        boundary={"type": boundary}, density_diffusion=delta, viscosity={"type": "artificial", "alpha": 0.1},
         probes=[{"type": "energy", "interval": 0.05}],
         time={"end": 3.0, "output_interval": 1.0}, output={"path": str(out)})
     sim = Simulation(exp)
     result = sim.run()
-    return request.param, sim, result, out
+    return f"{boundary}, delta = {delta}", sim, result, out
 
 
 def test_interior_pressure_is_hydrostatic(settled):
