@@ -284,3 +284,22 @@ def test_render_cli_and_probe_plot(run_file, tmp_path, capsys):
     _, n_colours, _ = _image_stats(png)
     assert n_colours > 20
     assert main(["render", str(run_file), "--every", "0"]) == 2
+
+
+def test_gauge_waves_are_counted_from_their_arrival():
+    """Still-water noise (zero crossings 5 mm high) before the waves reach a gauge is not counted
+    as waves: wave 1 is the first wave at least 10 % of H high."""
+    from sphframe.analysis.run import _analyse_gauge
+
+    t = np.arange(0.0, 20.0, 0.005)
+    noise = 0.0025 * np.sin(2 * np.pi * t / 0.15) * (t < 4.0)
+    wave = 0.2 * np.sin(2 * np.pi * (t - 4.0) / T) * (t >= 4.0)
+    for H_ref in (0.4, None):  # the target height, or (unknown) the record's highest wave
+        g = _analyse_gauge("gauges", "eta_x1.5", t, noise + wave, 2, 4, T, 2, H_ref)
+        assert g.waves.crossing_times[0] == pytest.approx(4.0, abs=0.01)
+        assert g.used == (2, 4)
+        assert g.mean_height == pytest.approx(0.4, rel=1e-3)
+        assert "not counted" in g.note
+    # without noise nothing is dropped
+    g = _analyse_gauge("gauges", "eta_x1.5", t, wave, 2, 3, T, 2, 0.4)
+    assert g.note == "" and np.all(g.waves.heights > 0.39)

@@ -7,7 +7,8 @@
   heights H_i and periods T_i (:func:`~sphframe.analysis.waves.zero_crossing`) and the amplitudes of
   the fundamental frequency 1/T and its harmonics (:func:`~sphframe.analysis.waves.harmonic_amplitudes`).
   The means are taken over waves n1..n2 of the gauge (1-based, counted from its first complete
-  zero up-crossing wave) when the record holds that many, otherwise over all its complete waves;
+  zero up-crossing wave at least 10 % of H high: the still-water noise before the waves arrive is
+  not counted) when the record holds that many, otherwise over all its complete waves;
   the harmonics over the same waves, a whole number of periods T starting at the up-crossing that
   begins the first wave used.
 * **Overtopping** — every probe of type ``overtopping`` (a ``cumulative_volume`` column, m³/m):
@@ -310,10 +311,28 @@ def _threshold_time(t, v, thr):
     return float(t[i - 1] + (t[i] - t[i - 1]) * (thr - v0) / (v1 - v0))
 
 
-def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics):
-    waves = zero_crossing(t, eta, "up")
+ARRIVAL_FRACTION = 0.1  # a gauge's waves are counted from the first one this fraction of H high
+
+
+def _arrived(waves: ZeroCrossingResult, H_ref: float | None):
+    """The waves from the first one at least ARRIVAL_FRACTION H_ref high (H_ref: the target height,
+    else the highest wave of the record): zero crossings of the still-water noise before the waves
+    reach a gauge are not waves.  Returns (waves, number dropped)."""
+    if waves.n_waves == 0:
+        return waves, 0
+    ref = H_ref if H_ref is not None and H_ref > 0 else float(waves.heights.max())
+    big = np.flatnonzero(waves.heights >= ARRIVAL_FRACTION * ref)
+    k = int(big[0]) if big.size else waves.n_waves
+    if k == 0:
+        return waves, 0
+    return ZeroCrossingResult(waves.heights[k:], waves.periods[k:], waves.crossing_times[k:]), k
+
+
+def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics, H_ref=None):
+    waves, dropped = _arrived(zero_crossing(t, eta, "up"), H_ref)
     n = waves.n_waves
-    note = ""
+    note = (f"{dropped} zero-crossing wave(s) < {ARRIVAL_FRACTION:g} H before the waves arrived not "
+            f"counted") if dropped else ""
     if n == 0:
         return GaugeAnalysis(probe, column, _gauge_x(column), waves, (0, 0), float("nan"), float("nan"),
                              None, None, "no complete wave (fewer than two zero up-crossings)")
@@ -321,7 +340,7 @@ def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics):
         a, b = n1, n2
     else:
         a, b = 1, n
-        note = f"only {n} complete waves (< n2 = {n2}): means over waves 1..{n}"
+        note = (note + "; " if note else "") + f"only {n} complete waves (< n2 = {n2}): means over waves 1..{n}"
     H = float(np.mean(waves.heights[a - 1:b]))
     T = float(np.mean(waves.periods[a - 1:b]))
     Th = period or T
@@ -391,7 +410,7 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
                 notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
                 continue
             try:
-                gauges.append(_analyse_gauge(name, col, t[ok], eta[ok], n1, n2, T, n_harmonics))
+                gauges.append(_analyse_gauge(name, col, t[ok], eta[ok], n1, n2, T, n_harmonics, H))
             except ValueError as exc:
                 notes.append(f"gauge {name}/{col}: {exc}")
     first_gauge = next((gg for gg in gauges if gg.waves.n_waves > 0), None)
