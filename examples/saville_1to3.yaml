@@ -50,6 +50,9 @@ wavemakers:
     period: 4.73               # s
     amplitude: 0.624           # m (the paper's piston amplitude = half the stroke)
     ramp_periods: 2            # half-cosine ramp over 9.46 s
+# The paper's physics below.  Its quadratic kernel and repulsive walls damp waves by 25-35 % per
+# wavelength (docs/validation.md, "Propagation loss"); for waves that keep their height use
+#   --set kernel.type=wendland_c2 --set h_factor=1.1 --set boundary.type=dynamic --set density_diffusion=0.1
 kernel: {type: quadratic}
 viscosity: {type: sps}
 boundary: {type: repulsive}
