@@ -97,7 +97,8 @@ class Repulsive(Boundary):
         # force acts only in front of the line, so one that far behind is not pushed back.  Closer
         # to the line is a graze (at a crest edge a jet's particle can cut the corner by a few
         # hundredths of dx and come out above the crest); a particle moves < 0.05 dx per step, so
-        # one truly going through is still caught within the wall's kernel reach.
+        # one truly going through is still caught within the wall's kernel reach.  (Only up to 1.5 dx
+        # behind the line, engine.py's CROSS_BAND: beyond it lies the far side of a thin wall.)
         return pos, nor, np.full(len(pos), spacing), np.where(convex, -np.inf, -0.5 * dx)
 
     def build(self, ctx):
@@ -167,7 +168,7 @@ class Dynamic(Boundary):
             p, n, convex = polyline_layer(points, dx, off, closed)
             pos.append(p)
             nor.append(n)
-            depth.append(np.where(convex, -np.inf, off - 0.5 * dx))  # crossed: dx/2 behind the wall line
+            depth.append(np.where(convex, -np.inf, off - 0.5 * dx))  # crossed: dx/2 to 1.5 dx behind the line
         pos = np.vstack(pos)
         return pos, np.vstack(nor), np.full(len(pos), dx), np.concatenate(depth)
 

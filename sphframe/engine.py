@@ -152,6 +152,10 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
     XSPH = eps > 0.0
     EPS = eps
     DDT = delta > 0.0
+    # a fluid particle between depth and depth + dx behind a wall particle has crossed it; further
+    # behind is fluid on the far side of a thin wall (a recurve's pocket under its crown), which a
+    # particle going through (< 0.1 dx per step) cannot reach without passing the band
+    CROSS_BAND = ctx.dx
     DDT_C = 2.0 * delta * ctx.h * ctx.c0  # 2 delta h c0 of the Brookshaw Laplacian
     HYD = ctx.rho0 * ctx.g / ctx.c0**2  # hydrostatic density gradient rho0 g / c0^2 (kg/m^4)
     FLUID_LIKE = boundary.fluid_like
@@ -301,7 +305,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
                                 nyj = normal[1, j]
                                 nzj = normal[2, j] if THREE else 0.0
                                 psi = rx * nxj + ry * nyj + rz * nzj
-                                if psi < depth[j]:
+                                if depth[j] - CROSS_BAND < psi < depth[j]:
                                     tx = rx - psi * nxj
                                     ty = ry - psi * nyj
                                     tz = rz - psi * nzj

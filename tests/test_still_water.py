@@ -99,6 +99,33 @@ def test_wall_crossing_is_caught_beyond_the_tolerance_only(boundary):
         sim.check()
 
 
+@pytest.mark.parametrize("boundary", [{"type": "repulsive"}, {"type": "dynamic", "layers": 1}],
+                         ids=["repulsive", "dynamic"])
+def test_fluid_behind_a_thin_wall_is_not_a_crossing(boundary):
+    """Water under a thin plate (the pocket of a recurve wall under its crown) lies behind the
+    plate's upper face: 2.5 dx below the plate line it is not a crossing, 1 dx below it is."""
+    from sphframe.simulation import SimulationError
+
+    dx = 0.05
+    exp = make_experiment(
+        name="plate", dx=dx, boundary=boundary,
+        scene=[{"type": "tank", "lower": [0, 0], "upper": [1.0, 0.8]},
+               {"type": "fluid_block", "lower": [0, 0], "upper": [1.0, 0.3]},
+               {"type": "wall", "points": [[0.3, 0.6], [0.7, 0.6]]}],  # fluid side up
+        time={"end": 1.0}, output={"path": None})
+    sim = Simulation(exp)
+    s = sim.state
+    i = np.flatnonzero(s.kind == 0)[np.argmax(s.pos[1, s.kind == 0])]  # a surface particle
+    s.pos[0, i] = 0.5  # a drop thrown up under the plate
+    s.pos[1, i] = 0.6 - 2.5 * dx
+    sim.compute_rates()
+    sim.check()  # under the plate: no error
+    s.pos[1, i] = 0.6 - 1.0 * dx
+    sim.compute_rates()
+    with pytest.raises(SimulationError, match=rf"fluid particle {int(s.pid[i])} .*crossed the wall"):
+        sim.check()
+
+
 def test_lost_particles_can_be_removed_instead_of_stopping(tmp_path):
     """stability.lost_particles: remove -- a particle pushed through the bed (and one thrown out of
     the domain) is taken out: the run goes on, the removals are in the output's `lost` table with
