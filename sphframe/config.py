@@ -114,7 +114,9 @@ class TimeSettings(_Model):
 class Stability(_Model):
     density_min: float = Field(0.8, gt=0.0, lt=1.0, description="lowest allowed rho/rho0 (-)")
     density_max: float = Field(1.2, gt=1.0, description="highest allowed rho/rho0 (-)")
-    check_every: int = Field(1, ge=1, description="check for blow-up every this many steps (-)")
+    check_every: int = Field(1, ge=1, le=5, description="check for blow-up every this many steps "
+                             "(-); at most 5: a wall crossing is seen while the particle is dx/2 to "
+                             "3dx/2 behind the wall, which it passes in about 10 steps")
     lost_particles: Literal["stop", "remove"] = Field(
         "stop", description="a fluid particle that crosses a wall or leaves the domain: 'stop' the run "
         "with a diagnostic, or 'remove' it (SPHysics/DualSPHysics practice: the run goes on, each "
