@@ -55,6 +55,6 @@ def test_standing_wave_keeps_its_amplitude():
     assert len(crossings) >= 3
     half = np.diff(crossings).mean()
     assert abs(half / (T / 2) - 1) < 0.05, f"half period {half:.3f} s vs {T / 2:.3f} s"
-    # ... and keeps > 80 % of its amplitude into the second period (measured 0.90; the paper's
+    # ... and keeps > 80 % of its amplitude into the second period (measured 0.88; the paper's
     # quadratic kernel with repulsive walls keeps 0.70 and has lost half by the third period)
     assert second > 0.8, f"modal amplitude in the second period {second:.3f}"
