@@ -51,26 +51,30 @@ def child(n_fluid: int, threads: list[int], steps: int, blocks: int, extra: list
         for _ in range(3):  # warm-up at this thread count
             sim.integrator.step(sim)
         per_step = []
+        builds0, evals0 = sim.list_builds, sim.evaluations
         for b in range(blocks):
             t0 = time.perf_counter()
             for k in range(steps):
-                if (sim.step_count + k) % exp.resort_every == 0:
-                    sim.sort_memory()
+                sim.sort_memory_if_due()
                 sim.time += sim.integrator.step(sim)
+                sim.step_count += 1
             per_step.append((time.perf_counter() - t0) / steps)
-        sim.step_count += steps * blocks
+        builds_per_step = (sim.list_builds - builds0) / (steps * blocks)
+        evals_per_step = (sim.evaluations - evals0) / (steps * blocks)
         med = float(np.median(per_step))
-        t_bin, t_rates = [], []
+        t_build, t_rates = [], []
         for _ in range(max(3, blocks)):
+            sim.invalidate_neighbours()
             t0 = time.perf_counter()
-            sim.bin()
-            t_bin.append(time.perf_counter() - t0)
+            sim.update_neighbours()  # binning + Verlet list
+            t_build.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            sim.compute_rates()  # bins again, then the composed loop
-            t_rates.append(time.perf_counter() - t0 - t_bin[-1])
-        t_bin, t_rates = float(np.median(t_bin)), float(np.median(t_rates))
-        split = dict(neighbour_ms=2e3 * t_bin, rates_ms=2e3 * t_rates,
-                     integration_ms=1e3 * max(med - 2 * (t_bin + t_rates), 0.0))
+            sim.compute_rates()  # the list is fresh: displacement check + the composed loop
+            t_rates.append(time.perf_counter() - t0)
+        t_build, t_rates = float(np.median(t_build)), float(np.median(t_rates))
+        split = dict(neighbour_ms=1e3 * builds_per_step * t_build, rates_ms=1e3 * evals_per_step * t_rates,
+                     integration_ms=1e3 * max(med - builds_per_step * t_build - evals_per_step * t_rates, 0.0),
+                     list_builds_per_step=builds_per_step, list_build_ms=1e3 * t_build)
         rows.append(dict(n_fluid=sim.state.count(0), n_total=sim.state.n, dx=dx, threads=nt,
                          seconds_per_step=med, particle_steps_per_s=sim.state.n / med,
                          fluid_particle_steps_per_s=sim.state.count(0) / med,
@@ -97,7 +101,7 @@ def main():
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
           f"python {platform.python_version()}; overrides {args.set or 'none'}")
     print(f"{'fluid':>9} {'total':>9} {'thr':>3} {'ms/step':>9} {'Mpart-steps/s':>14} {'first step s':>12} "
-          f"{'spread':>7}  per step: neighbours / rates / integration (ms)")
+          f"{'spread':>7}  per step: neighbour lists / rates / integration (ms)")
     out_rows = []
     for n in args.sizes:
         steps = args.steps or max(5, int(4_000_000 / n))

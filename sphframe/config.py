@@ -166,7 +166,14 @@ _BASE_FIELDS: dict[str, Any] = dict(
                        "(the paper), 0.1 usual")),
     shepard_every=(int, Field(0, ge=0, description="apply the Shepard density filter every N steps "
                               "(-); 0 = off, SPHysics uses about 30")),
-    resort_every=(int, Field(20, ge=1, description="re-sort particle memory by cell every N steps (-)")),
+    fast_math=(bool, Field(False, description="compile the pair loop with fast-math (FMA contraction, "
+               "reassociation): about 1.4x faster pair loop, results no longer bit-identical to the strict "
+               "float64 default (accuracy cost: docs/performance.md)")),
+    neighbour_skin=(float, Field(0.1, ge=0.0, le=1.0, description="Verlet-list skin as a fraction of the "
+                    "kernel support (-): pairs within support (1 + skin) are listed and the list is rebuilt "
+                    "once a particle has moved skin/2 supports; 0 = rebuild at every evaluation")),
+    resort_every=(int, Field(20, ge=1, description="re-sort particle memory by cell at the first "
+                             "neighbour-list rebuild N steps after the last sort (-)")),
     domain=(Domain | None, Field(None, description="computational box; default the scene's box with margins")),
     scene=(list[SceneItem], Field(min_length=1, description="geometry primitives")),
     time=(TimeSettings, Field(description="run length and output interval")),

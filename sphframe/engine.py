@@ -1,11 +1,12 @@
 """Composition of the chosen plugins into specialised compiled loops.
 
-``build_physics(kernel, viscosity, boundary, ctx, xsph_eps, delta)`` returns a :class:`Physics` bundle whose
+``build_physics(kernel, viscosity, boundary, ctx, xsph_eps, delta, fast_math)`` returns a :class:`Physics` bundle whose
 ``rates`` function is one ``@njit(parallel=True)`` gather loop specialised for that combination: the
 kernel's W and grad W, the viscosity's pair term (and, for SPS, its stress from a first velocity-
 gradient pass), the boundary's wall force, XSPH and delta-SPH density diffusion are inlined, constants (h, c0, B, rho0, gravity,
 dimension) are frozen at build time and branches on them vanish at compile time.  Each thread owns
-particle i and only writes i's rates (gather, no scatter races).  Bundles are cached per combination.
+particle i and only writes i's rates (gather, no scatter races); the pairs come from the Verlet list
+``nbr[i, :nnb[i]]`` (neighbours.build_neighbour_list).  Bundles are cached per combination.
 """
 from __future__ import annotations
 
@@ -128,19 +129,22 @@ def _cached_njit(key: str, **options):
 
 
 def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0,
-                  delta: float = 0.0) -> Physics:
-    """The compiled loops for this plugin combination, built once per (types, configs, constants)."""
-    key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps), float(delta))
+                  delta: float = 0.0, fast_math: bool = False) -> Physics:
+    """The compiled loops for this plugin combination, built once per (types, configs, constants).
+    ``fast_math`` compiles the pair loop with LLVM's fast-math flags (FMA contraction, reassociation,
+    no NaN/inf/signed-zero semantics): faster, but not bit-identical to the strict default."""
+    key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps), float(delta),
+           bool(fast_math))
     physics = _CACHE.get(key)
     if physics is None:
         disk_key = repr((key, [_source_digest(p) for p in (kernel, viscosity, boundary)], _core_digest()))
         disk_key = hashlib.sha256(disk_key.encode()).hexdigest()
         physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps), float(delta),
-                                          disk_key)
+                                          bool(fast_math), disk_key)
     return physics
 
 
-def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: float,
+def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: float, fast_math: bool,
              disk_key: str) -> Physics:
     DIM = ctx.dim
     THREE = DIM == 3
@@ -197,14 +201,15 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
             tau[1, i] = t[1] * inv
             tau[2, i] = t[3] * inv
 
-    @parallel
-    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, tau, vgrad,
-              order, cell_of, cell_start, shape, acc, drho, xsph, sig, flags):
+    @(_cached_njit(disk_key, parallel=True, fastmath=True) if fast_math else parallel)
+    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, vol, tau, vgrad,
+              nbr, nnb, acc, drho, xsph, sig, flags):
         n = rho.shape[0]
-        for i in prange(n):
+        for i in prange(n):  # per-particle factors, so that pairs need no division for them
             p = pressure(rho[i])
             press[i] = p
             prho2[i] = p / (rho[i] * rho[i])
+            vol[i] = mass[i] / rho[i]
             csound[i] = sound(rho[i])
         # ---- (SPS, not lagged) velocity gradient -> sub-particle stress of the current state ------
         if SPS and not LAGGED:
@@ -220,37 +225,30 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
                 vi = vel[1, i]
                 wi = vel[2, i] if THREE else 0.0
                 g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
-                c = cell_of[i]
-                for oz in range(ZLO, ZHI):
-                    for oy in range(-R, R + 1):
-                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, R)
-                        for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
-                            k = kk if kk < a1 else kk - a1 + b0
-                            j = order[k]
-                            if j == i:
-                                continue
-                            if kind[j] != FLUID and not FLUID_LIKE:
-                                continue
-                            rx = xi - pos[0, j]
-                            ry = yi - pos[1, j]
-                            rz = (zi - pos[2, j]) if THREE else 0.0
-                            r2 = rx * rx + ry * ry + rz * rz
-                            if r2 >= SUP2:
-                                continue
-                            F = gradf(math.sqrt(r2)) * mass[j] / rho[j]
-                            du = vel[0, j] - ui
-                            dv = vel[1, j] - vi
-                            g00 += du * F * rx
-                            g01 += du * F * ry
-                            g10 += dv * F * rx
-                            g11 += dv * F * ry
-                            if THREE:
-                                dw = vel[2, j] - wi
-                                g02 += du * F * rz
-                                g12 += dv * F * rz
-                                g20 += dw * F * rx
-                                g21 += dw * F * ry
-                                g22 += dw * F * rz
+                for kk in range(nnb[i]):  # the Verlet list: pairs within support + skin
+                    j = nbr[i, kk]
+                    if kind[j] != FLUID and not FLUID_LIKE:
+                        continue
+                    rx = xi - pos[0, j]
+                    ry = yi - pos[1, j]
+                    rz = (zi - pos[2, j]) if THREE else 0.0
+                    r2 = rx * rx + ry * ry + rz * rz
+                    if r2 >= SUP2:
+                        continue
+                    F = gradf(math.sqrt(r2)) * vol[j]
+                    du = vel[0, j] - ui
+                    dv = vel[1, j] - vi
+                    g00 += du * F * rx
+                    g01 += du * F * ry
+                    g10 += dv * F * rx
+                    g11 += dv * F * ry
+                    if THREE:
+                        dw = vel[2, j] - wi
+                        g02 += du * F * rz
+                        g12 += dv * F * rz
+                        g20 += dw * F * rx
+                        g21 += dw * F * ry
+                        g22 += dw * F * rz
                 store_stress(tau, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, rho[i])
         # ---- main pass: continuity, momentum, XSPH, time-step data, wall crossings ---------------
         for i in prange(n):
@@ -278,88 +276,81 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
                 pa = prho2[i]
                 p_rho = press[i] / rhoi
                 zvert = pos[DIM - 1, i]
-                c = cell_of[i]
-                for oz in range(ZLO, ZHI):
-                    for oy in range(-R, R + 1):
-                        a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, R)
-                        for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
-                            k = kk if kk < a1 else kk - a1 + b0
-                            j = order[k]
-                            if j == i:
-                                continue
-                            kj = kind[j]
-                            if not is_fluid and kj != FLUID:
-                                continue  # wall-wall pairs do nothing
-                            rx = xi - pos[0, j]
-                            ry = yi - pos[1, j]
-                            rz = (zi - pos[2, j]) if THREE else 0.0
-                            r2 = rx * rx + ry * ry + rz * rz
-                            if r2 >= SUP2:
-                                continue
-                            vx = ui - vel[0, j]
-                            vy = vi - vel[1, j]
-                            vz = (wi - vel[2, j]) if THREE else 0.0
-                            if kj != FLUID:
-                                # fluid i next to a wall particle j: crossing check, then the force
-                                nxj = normal[0, j]
-                                nyj = normal[1, j]
-                                nzj = normal[2, j] if THREE else 0.0
-                                psi = rx * nxj + ry * nyj + rz * nzj
-                                if depth[j] - CROSS_BAND < psi < depth[j]:
-                                    tx = rx - psi * nxj
-                                    ty = ry - psi * nyj
-                                    tz = rz - psi * nzj
-                                    if tx * tx + ty * ty + tz * tz < 0.25 * spacing[j] * spacing[j]:
-                                        flag = j + 1
-                                if not FLUID_LIKE:
-                                    fx, fy, fz = wall_force(rx, ry, rz, nxj, nyj, nzj, spacing[j],
-                                                            vx, vy, vz, zvert, p_rho)
-                                    ax += fx
-                                    ay += fy
-                                    az += fz
-                                    continue
-                            r = math.sqrt(r2)
-                            F = gradf(r)
-                            gx = F * rx
-                            gy = F * ry
-                            gz = F * rz
-                            mb = mass[j]
-                            dr += mb * (vx * gx + vy * gy + vz * gz)
-                            if is_fluid:
-                                rhoj = rho[j]
-                                if DDT and kj == FLUID:
-                                    # delta-SPH density diffusion, hydrostatic part removed (Fourtakas 2019)
-                                    rv = rz if THREE else ry
-                                    dr += DDT_C * mb / rhoj * (rhoi - rhoj + HYD * rv) * F * r2 / (r2 + ETA2)
-                                pt = mb * (pa + prho2[j])
-                                fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
-                                                  ci, csound[j], mb, gx, gy, gz, tau)
-                                ax += fx - pt * gx
-                                ay += fy - pt * gy
-                                az += fz - pt * gz
-                                vr = vx * rx + vy * ry + vz * rz
-                                if vr < 0.0:
-                                    vr = -vr
-                                mu = H * vr / (r2 + ETA2)
-                                if mu > smax:
-                                    smax = mu
-                                if XSPH and kj == FLUID:
-                                    fw = mb * w(r) / (0.5 * (rhoi + rhoj))
-                                    sx -= fw * vx
-                                    sy -= fw * vy
-                                    sz -= fw * vz
-                                if SPS and LAGGED:
-                                    Vb = mb / rhoj
-                                    g00 -= Vb * vx * gx
-                                    g01 -= Vb * vx * gy
-                                    g10 -= Vb * vy * gx
-                                    g11 -= Vb * vy * gy
-                                    if THREE:
-                                        g02 -= Vb * vx * gz
-                                        g12 -= Vb * vy * gz
-                                        g20 -= Vb * vz * gx
-                                        g21 -= Vb * vz * gy
-                                        g22 -= Vb * vz * gz
+                for kk in range(nnb[i]):  # the Verlet list: pairs within support + skin
+                    j = nbr[i, kk]
+                    kj = kind[j]
+                    if not is_fluid and kj != FLUID:
+                        continue  # wall-wall pairs do nothing
+                    rx = xi - pos[0, j]
+                    ry = yi - pos[1, j]
+                    rz = (zi - pos[2, j]) if THREE else 0.0
+                    r2 = rx * rx + ry * ry + rz * rz
+                    if r2 >= SUP2:
+                        continue
+                    vx = ui - vel[0, j]
+                    vy = vi - vel[1, j]
+                    vz = (wi - vel[2, j]) if THREE else 0.0
+                    if kj != FLUID:
+                        # fluid i next to a wall particle j: crossing check, then the force
+                        nxj = normal[0, j]
+                        nyj = normal[1, j]
+                        nzj = normal[2, j] if THREE else 0.0
+                        psi = rx * nxj + ry * nyj + rz * nzj
+                        if depth[j] - CROSS_BAND < psi < depth[j]:
+                            tx = rx - psi * nxj
+                            ty = ry - psi * nyj
+                            tz = rz - psi * nzj
+                            if tx * tx + ty * ty + tz * tz < 0.25 * spacing[j] * spacing[j]:
+                                flag = j + 1
+                        if not FLUID_LIKE:
+                            fx, fy, fz = wall_force(rx, ry, rz, nxj, nyj, nzj, spacing[j],
+                                                    vx, vy, vz, zvert, p_rho)
+                            ax += fx
+                            ay += fy
+                            az += fz
+                            continue
+                    r = math.sqrt(r2)
+                    F = gradf(r)
+                    gx = F * rx
+                    gy = F * ry
+                    gz = F * rz if THREE else 0.0  # a literal 0 in 2D, so the z terms fold away
+                    mb = mass[j]
+                    dr += mb * (vx * gx + vy * gy + vz * gz)
+                    if is_fluid:
+                        rhoj = rho[j]
+                        if DDT and kj == FLUID:
+                            # delta-SPH density diffusion, hydrostatic part removed (Fourtakas 2019)
+                            rv = rz if THREE else ry
+                            dr += DDT_C * vol[j] * (rhoi - rhoj + HYD * rv) * F * r2 / (r2 + ETA2)
+                        pt = mb * (pa + prho2[j])
+                        fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
+                                          ci, csound[j], mb, gx, gy, gz, tau)
+                        ax += fx - pt * gx
+                        ay += fy - pt * gy
+                        az += fz - pt * gz
+                        vr = vx * rx + vy * ry + vz * rz
+                        if vr < 0.0:
+                            vr = -vr
+                        # smax = max H vr / (r2 + eta2), dividing only for a new maximum
+                        if H * vr > smax * (r2 + ETA2):
+                            smax = H * vr / (r2 + ETA2)
+                        if XSPH and kj == FLUID:
+                            fw = mb * w(r) / (0.5 * (rhoi + rhoj))
+                            sx -= fw * vx
+                            sy -= fw * vy
+                            sz -= fw * vz
+                        if SPS and LAGGED:
+                            Vb = vol[j]
+                            g00 -= Vb * vx * gx
+                            g01 -= Vb * vx * gy
+                            g10 -= Vb * vy * gx
+                            g11 -= Vb * vy * gy
+                            if THREE:
+                                g02 -= Vb * vx * gz
+                                g12 -= Vb * vy * gz
+                                g20 -= Vb * vz * gx
+                                g21 -= Vb * vz * gy
+                                g22 -= Vb * vz * gz
             if is_fluid:
                 acc[0, i] = ax + GX
                 acc[1, i] = ay + GY

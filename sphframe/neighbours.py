@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .particles import FLUID
+
 TILE = 8  # strip width in cells
 REACH = 1  # cells of side support/REACH; the stencil spans REACH cells each way (2 was measured slower)
 
@@ -184,3 +186,61 @@ class Permuter:
                 _gather_f1(a, order, tmp)
             else:
                 _gather_f2(a, order, tmp)
+
+
+@njit(parallel=True, cache=True)
+def build_neighbour_list(pos, kind, order, cell_of, cell_start, shape, radius, wall_rows, nbr, nnb):
+    """Verlet list from the cell list: ``nbr[i, :nnb[i]]`` are the particles within ``radius`` of i
+    (support + skin), in cell-stencil order.  Wall-wall pairs are left out (they interact in no
+    model); wall particles get rows only when ``wall_rows`` (walls that obey continuity).  Each
+    thread writes its own rows.  Returns the longest row's true length: a value above
+    ``nbr.shape[1]`` means rows were cut and the list must be rebuilt wider."""
+    dim = pos.shape[0]
+    r2max = radius * radius
+    width = nbr.shape[1]
+    reach = REACH
+    zlo, zhi = (-reach, reach + 1) if dim == 3 else (0, 1)
+    longest = 0
+    for i in prange(pos.shape[1]):
+        cnt = 0
+        fluid_i = kind[i] == FLUID
+        if fluid_i or wall_rows:
+            xi = pos[0, i]
+            yi = pos[1, i]
+            zi = pos[2, i] if dim == 3 else 0.0
+            c = cell_of[i]
+            for oz in range(zlo, zhi):
+                for oy in range(-reach, reach + 1):
+                    a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, reach)
+                    for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
+                        k = kk if kk < a1 else kk - a1 + b0
+                        j = order[k]
+                        if j == i or (not fluid_i and kind[j] != FLUID):
+                            continue
+                        rx = xi - pos[0, j]
+                        ry = yi - pos[1, j]
+                        r2 = rx * rx + ry * ry
+                        if dim == 3:
+                            rz = zi - pos[2, j]
+                            r2 += rz * rz
+                        if r2 < r2max:
+                            if cnt < width:
+                                nbr[i, cnt] = j
+                            cnt += 1
+        nnb[i] = cnt if cnt < width else width
+        longest = max(longest, cnt)
+    return longest
+
+
+@njit(parallel=True, cache=True)
+def max_displacement2(pos, ref):
+    """Largest squared distance (m^2) of any particle from its position when the list was built."""
+    dim = pos.shape[0]
+    worst = 0.0
+    for i in prange(pos.shape[1]):
+        d2 = 0.0
+        for d in range(dim):
+            e = pos[d, i] - ref[d, i]
+            d2 += e * e
+        worst = max(worst, d2)
+    return worst

@@ -2,8 +2,11 @@
 
 One time step, as orchestrated by the integrator (Python calls a handful of compiled functions):
 
-    [every resort_every steps] bin particles by cell, permute all particle arrays into cell order
-    compute_rates():  bin_particles (counting sort)  ->  physics.rates (EoS, [SPS stress], pairs)
+    [resort_every steps after the last sort, when the neighbour list is due anyway] bin particles
+        by cell, permute all particle arrays into cell order
+    compute_rates():  [once a particle has moved half the skin] bin_particles (counting sort) and
+        build_neighbour_list (the Verlet list: pairs within support + skin)  ->  physics.rates
+        (EoS, [SPS stress], the pair loop over the list)
     integrator: dt from the rates; half step; move paddles; compute_rates(); full step; move paddles
     [every check_every steps] check_state: NaN, density band, domain, wall crossings
     probes whose sampling time has come; snapshot when its time has come
@@ -24,7 +27,7 @@ from .config import ExperimentError, expand_scene
 from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
-from .neighbours import REACH, CellGrid, Permuter, bin_particles
+from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
 from .output import OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, LOST
 from .registry import PluginError, get_registry
@@ -45,6 +48,7 @@ class Rates:
     csound: np.ndarray
     tau: np.ndarray  # sub-particle stress / rho^2 (SPS only)
     prho2: np.ndarray  # p / rho^2
+    vol: np.ndarray  # m / rho, the particle's volume (m^3, or m^2 in 2D)
     vgrad: np.ndarray  # velocity gradient kept for the lagged SPS stress
 
 
@@ -196,13 +200,13 @@ class Simulation:
                                   f"at dx = {exp.dx} m: shrink the domain")
 
         self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon,
-                                     exp.density_diffusion)
+                                     exp.density_diffusion, exp.fast_math)
         self.use_xsph = exp.xsph_epsilon > 0.0
         self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
         self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),
                            sig=np.zeros(n), flags=np.zeros(n, np.int64), press=np.zeros(n),
                            csound=np.zeros(n), tau=np.zeros((self.physics.n_stress, n)),
-                           prho2=np.zeros(n), vgrad=np.zeros((self.physics.n_vgrad, n)))
+                           prho2=np.zeros(n), vol=np.zeros(n), vgrad=np.zeros((self.physics.n_vgrad, n)))
         self._cell_of = np.zeros(n, np.int64)
         self._cell_start = np.zeros(self.grid.n_cells + 1, np.int64)
         self._fill = np.zeros(self.grid.n_cells, np.int64)
@@ -210,6 +214,19 @@ class Simulation:
         self._outside = np.zeros(n, np.int8)
         self._permuter = Permuter(n)
         self._rho_tmp = np.zeros(n)
+        # Verlet list: pairs within support (1 + skin), kept until a particle may have come from
+        # beyond it (moved half the skin); rows start wide enough for a particle packed at dx
+        skin = exp.neighbour_skin
+        self._list_radius = self.ctx.support * (1.0 + skin)
+        self._list_slack2 = (0.5 * skin * self.ctx.support) ** 2
+        ball = (math.pi * (self._list_radius / exp.dx) ** 2 if dim == 2
+                else 4.0 / 3.0 * math.pi * (self._list_radius / exp.dx) ** 3)
+        self._nbr = np.zeros((n, int(1.3 * ball) + 8), np.uint32)
+        self._nnb = np.zeros(n, np.int32)
+        self._pos_ref = np.zeros_like(self.state.pos)
+        self._list_valid = False
+        self.list_builds = 0
+        self._sorted_at = -(10**9)
         self._lower3 = self.grid.lower
         self._inv_cell = 1.0 / self.grid.cell
         self._movers = [_make_mover(wm.build(self.ctx), k + 1, dim) for k, wm in enumerate(self.wavemakers)]
@@ -246,13 +263,51 @@ class Simulation:
         self.bin()
         s = self.state
         self._permuter.apply([getattr(s, name) for name in s.PER_PARTICLE], self._order)
+        self._list_valid = False
+        self._sorted_at = self.step_count
+
+    def sort_memory_if_due(self):
+        """At a step boundary: re-sort memory once ``resort_every`` steps have passed and the
+        neighbour list has to be rebuilt anyway (a sort invalidates it), or at the latest after
+        4 x ``resort_every`` steps."""
+        since = self.step_count - self._sorted_at
+        every = self.exp.resort_every
+        if since >= every and (since >= 4 * every or not self._list_fresh()):
+            self.sort_memory()
+
+    def _list_fresh(self) -> bool:
+        return self._list_valid and max_displacement2(self.state.pos, self._pos_ref) < self._list_slack2
+
+    def invalidate_neighbours(self):
+        """Force a fresh neighbour list at the next evaluation (call after editing particle kinds
+        or reordering particle arrays by hand; moving particles is detected on its own)."""
+        self._list_valid = False
+
+    def update_neighbours(self):
+        """Rebuild the Verlet list once any particle has moved half the skin since it was built (two
+        particles closing in could then be inside the support without being on each other's list)."""
+        if self._list_fresh():
+            return
+        s = self.state
+        self.bin()
+        longest = build_neighbour_list(s.pos, s.kind, self._order, self._cell_of, self._cell_start,
+                                       self.grid.shape, self._list_radius, self.boundary.fluid_like,
+                                       self._nbr, self._nnb)
+        if longest > self._nbr.shape[1]:  # rows were cut: widen (rare; allocates once)
+            self._nbr = np.zeros((s.n, int(1.25 * longest) + 4), np.uint32)
+            build_neighbour_list(s.pos, s.kind, self._order, self._cell_of, self._cell_start,
+                                 self.grid.shape, self._list_radius, self.boundary.fluid_like,
+                                 self._nbr, self._nnb)
+        self._pos_ref[...] = s.pos
+        self._list_valid = True
+        self.list_builds += 1
 
     def compute_rates(self):
-        self.bin()
+        self.update_neighbours()
         s, r = self.state, self.rates
         self.physics.rates(s.pos, s.vel, s.rho, s.mass, s.kind, s.normal, s.spacing, s.depth, r.press,
-                           r.csound, r.prho2, r.tau, r.vgrad, self._order, self._cell_of, self._cell_start,
-                           self.grid.shape, r.acc, r.drho, r.xsph, r.sig, r.flags)
+                           r.csound, r.prho2, r.vol, r.tau, r.vgrad, self._nbr, self._nnb, r.acc, r.drho, r.xsph,
+                           r.sig, r.flags)
         self.evaluations += 1
 
     def filter_density(self):
@@ -323,6 +378,7 @@ class Simulation:
         s.spacing[i] = 0.0
         s.depth[i] = -np.inf
         self.rates.flags[i] = 0
+        self._list_valid = False
         if len(self.lost) > self._max_lost:
             self.fail(f"{len(self.lost)} fluid particles removed, more than stability.max_lost_fraction = "
                       f"{self.exp.stability.max_lost_fraction} of the fluid; the last: pid {int(s.pid[i])} at "
@@ -379,7 +435,6 @@ class Simulation:
         next_snap = self.time
         last_snap = -math.inf
         check_every = exp.stability.check_every
-        resort = exp.resort_every
         shepard = exp.shepard_every
         relax_end = exp.relaxation.duration
         relax_tau = exp.relaxation.time_scale or max(relax_end, 1e-30) / 10.0
@@ -405,8 +460,7 @@ class Simulation:
                         next_snap += exp.time.output_interval
                 if self.time >= t_end - 1e-12 or (max_steps is not None and self.step_count >= max_steps):
                     break
-                if self.step_count % resort == 0:
-                    self.sort_memory()
+                self.sort_memory_if_due()
                 self.dt = self.integrator.step(self)
                 self.time += self.dt
                 self.step_count += 1
