@@ -182,7 +182,7 @@ def run_pysph(venv: Path, n_side: int, t_end: float, threads: int, timeout: floa
 REVISION = "?"
 
 
-def run_sphframe(n_side: int, t_end: float, threads: int):
+def run_sphframe(n_side: int, t_end: float, threads: int, overrides=()):
     global REVISION
     if REVISION == "?":
         REVISION = sphframe_revision()  # taken when sphframe is first imported
@@ -191,7 +191,8 @@ def run_sphframe(n_side: int, t_end: float, threads: int):
     import numba
 
     dx = SF_L / n_side
-    base = [f"dx={dx!r}", "probes=[]", "output.path=/tmp/sphframe-bench.h5", "output.snapshots=false"]
+    base = [f"dx={dx!r}", "probes=[]", "output.path=/tmp/sphframe-bench.h5", "output.snapshots=false",
+            *overrides]
     t0 = time.perf_counter()
     warm = Simulation(load_experiment(EXAMPLE, base + [f"time.end={t_end!r}", "time.max_steps=3"]))
     warm.run(write=False)
@@ -258,6 +259,8 @@ def main(argv=None):
     ap.add_argument("--fluid-particles", type=int, default=3200, help="target fluid count (default 3200)")
     ap.add_argument("--repeat", type=int, default=1, help="time each code this often; keep the fastest")
     ap.add_argument("--csv", type=Path, default=DEFAULT_CSV, help="CSV to append to")
+    ap.add_argument("--set", action="append", default=[],
+                    help="sphframe experiment override, e.g. fast_math=true (default: the example as it is)")
     ap.add_argument("--timeout", type=float, default=3600.0, help="PySPH subprocess timeout (s)")
     args = ap.parse_args(argv)
 
@@ -284,7 +287,7 @@ def main(argv=None):
         py = run_pysph(args.venv, n_py, t_py, args.threads, args.timeout)
         print(f"  [{k + 1}] PySPH    {py['steps']} steps in {py['wall_time']:.2f} s "
               f"(set-up incl. code generation {py['setup_time']:.1f} s)", flush=True)
-        sf = run_sphframe(n_sf, t_sf, args.threads)
+        sf = run_sphframe(n_sf, t_sf, args.threads, args.set)
         print(f"  [{k + 1}] sphframe {sf['steps']} steps in {sf['wall_time']:.2f} s "
               f"(warm-up incl. numba compilation {sf['setup_time']:.1f} s)", flush=True)
         for name, r in (("PySPH", py), ("sphframe", sf)):
@@ -298,7 +301,7 @@ def main(argv=None):
     print()
     print(f"PySPH {py['version']} ({'OpenMP' if py['openmp'] else 'serial'}, OMP_NUM_THREADS="
           f"{py['threads']}); sphframe {sf['version']} at {sf['revision']} (numba threads {sf['threads']}, "
-          f"layer {sf['threading_layer']})")
+          f"layer {sf['threading_layer']}, overrides {args.set or 'none'})")
     for name, r in (("PySPH", py), ("sphframe", sf)):  # initial h (PySPH's update_h evolves it)
         print(f"{name:9} dx = {r['dx']:.5g} m, h = {r['h']:.5g} m (h/dx = {r['h'] / r['dx']:.3f}), "
               f"fluid particle mass = {r['m']:.5g} kg/m, simulated to t = {r['t']:.5g} s, "
@@ -339,6 +342,7 @@ def main(argv=None):
                     f"{prefix}_fluid_evals_per_s": round(q["fluid_evals"])})
     row["pysph_openmp"] = py["openmp"]
     row["sf_revision"] = sf["revision"]
+    row["sf_overrides"] = " ".join(args.set)
     row.update({f"ratio_{k}": round(v, 4) for k, v in ratio.items()})
     row.update({f"cpu_ratio_{k}": round(v, 4) for k, v in cratio.items()})
     append_row(args.csv, row)

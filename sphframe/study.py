@@ -48,6 +48,8 @@ PRESETS = {
     "dbc_artificial": ["boundary.type=dynamic", "viscosity.type=artificial"],
     "wendland": ["kernel.type=wendland_c2"],
     "symplectic": ["integrator.type=symplectic"],
+    "paper_fast": ["fast_math=true"],  # the paper's, pair loop compiled with fast-math
+    "dbc_artificial_fast": ["boundary.type=dynamic", "viscosity.type=artificial", "fast_math=true"],
 }
 
 

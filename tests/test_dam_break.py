@@ -37,18 +37,18 @@ def front(request, tmp_path_factory):
     sim.run()
     _, data = read_probe(out, "front")
     T = data[:, 0] * np.sqrt(2 * 9.81 / L)
-    return T, data[:, 1] / L, TOLERANCE[request.param]
+    return T, data[:, 1] / L, TOLERANCE[request.param], request.param
 
 
 def test_front_starts_at_the_column_and_advances(front):
-    T, Z, _ = front
+    T, Z, _, _ = front
     assert Z[0] == pytest.approx(1.0, abs=0.03)  # the last particle centre: dx/2 = 0.025 L in at L/dx = 20
     assert np.all(np.diff(Z) > -0.02)  # never retreats (beyond particle jitter)
     assert Z[-1] > 3.5
 
 
 def test_front_against_koshizuka_oka(front):
-    T, Z, (rms_tol, max_tol) = front
+    T, Z, (rms_tol, max_tol), _ = front
     ko = load_csv("koshizuka_oka_1996_front.csv")
     err = np.interp(ko["T"], T, Z) / ko["Z"] - 1.0
     assert np.sqrt(np.mean(err**2)) < rms_tol, np.round(err, 3)
@@ -56,10 +56,30 @@ def test_front_against_koshizuka_oka(front):
 
 
 def test_front_against_martin_moyce(front):
-    T, Z, (rms_tol, max_tol) = front
+    T, Z, (rms_tol, max_tol), _ = front
     mm = load_csv("martin_moyce_1952_n2_2.csv")
     keep = mm["T"] <= T[-1]
     err = np.interp(mm["T"][keep], T, Z) / mm["Z"][keep] - 1.0
     assert keep.sum() >= 8
     assert np.sqrt(np.mean(err**2)) < rms_tol, np.round(err, 3)
     assert np.abs(err).max() < max_tol, np.round(err, 3)
+
+
+@pytest.mark.parametrize("front", [20], indirect=True, ids=["L/dx=20"])
+def test_fast_math_costs_no_accuracy_on_the_front(front, tmp_path):
+    """The opt-in fast_math mode (pair loop with FMA contraction and reassociation) is not
+    bit-identical to the strict default, but the front it computes stays within a tenth of a spacing
+    of the strict run's and as close to the experiment (docs/performance.md)."""
+    T, Z, (rms_tol, max_tol), res = front
+    out = tmp_path / "fast.h5"
+    exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
+                          ["boundary.type=dynamic", "viscosity.type=artificial", "time.end=0.27",
+                           f"dx={L / res}", "time.output_interval=0.27", f"output.path={out}",
+                           "fast_math=true"])
+    Simulation(exp).run()
+    _, data = read_probe(out, "front")
+    Tf, Zf = data[:, 0] * np.sqrt(2 * 9.81 / L), data[:, 1] / L
+    assert np.abs(np.interp(T, Tf, Zf) - Z).max() < 0.1 / res  # a tenth of a spacing (measured 0.001)
+    ko = load_csv("koshizuka_oka_1996_front.csv")
+    err = np.interp(ko["T"], Tf, Zf) / ko["Z"] - 1.0
+    assert np.sqrt(np.mean(err**2)) < rms_tol and np.abs(err).max() < max_tol, np.round(err, 3)
