@@ -166,7 +166,7 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
     SPS = viscosity.needs_velocity_gradient
     LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
     n_stress = viscosity.n_stress(DIM)
-    R = REACH  # cells of side support/REACH: a (2R+1)^dim stencil
+    R = REACH  # cells of side (list radius)/REACH: a (2R+1)^dim stencil (Shepard filter)
     ZLO, ZHI = (-R, R + 1) if THREE else (0, 1)
 
     w, gradf = kernel.build(DIM, ctx.h)

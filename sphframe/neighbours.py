@@ -1,8 +1,9 @@
 """Cell-list neighbour search.
 
-The domain is cut into square (cubic) cells of side >= the kernel support (2h).  ``bin_particles``
+The domain is cut into square (cubic) cells of side >= the Verlet list's radius, the kernel support
+2h times (1 + skin), so that a 3x3(x3) stencil holds every pair the list needs.  ``bin_particles``
 counting-sorts particle indices by cell in O(N): ``order[cell_start[c]:cell_start[c+1]]`` are the
-particles of cell c.
+particles of cell c; ``build_neighbour_list`` turns that into each particle's list.
 
 Cells are numbered in vertical strips ("tiles") ``tile`` cells wide: x fastest inside a strip, then
 y, then z, then the next strip.  The three cells of a row of the 3x3(x3) stencil are therefore one
@@ -21,7 +22,7 @@ from numba import njit, prange
 from .particles import FLUID
 
 TILE = 8  # strip width in cells
-REACH = 1  # cells of side support/REACH; the stencil spans REACH cells each way (2 was measured slower)
+REACH = 1  # cells of side (list radius)/REACH; the stencil spans REACH cells each way (2 was measured slower)
 
 
 @dataclass
@@ -32,7 +33,7 @@ class CellGrid:
 
     @classmethod
     def cover(cls, lower, upper, cell: float, tile: int | None = None) -> "CellGrid":
-        """Cells of side ``cell`` (pass support / REACH for the physics loops)."""
+        """Cells of side ``cell`` (pass the list radius / REACH for the physics loops)."""
         lower = np.asarray(lower, float)
         upper = np.asarray(upper, float)
         dim = len(lower)

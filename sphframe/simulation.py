@@ -194,7 +194,9 @@ class Simulation:
         else:
             lo, hi = _scene.default_domain(exp, self.state, self.ctx.support)
         self.lower, self.upper = lo, hi
-        self.grid = CellGrid.cover(lo, hi, self.ctx.support / REACH)
+        # cells as large as the Verlet list's radius, so that the 3x3 stencil holds every listed pair
+        self._list_radius = self.ctx.support * (1.0 + exp.neighbour_skin)
+        self.grid = CellGrid.cover(lo, hi, self._list_radius / REACH)
         if self.grid.n_cells > 50_000_000:
             raise ExperimentError(f"domain {lo.tolist()}..{hi.tolist()} needs {self.grid.n_cells} cells "
                                   f"at dx = {exp.dx} m: shrink the domain")
@@ -217,7 +219,6 @@ class Simulation:
         # Verlet list: pairs within support (1 + skin), kept until a particle may have come from
         # beyond it (moved half the skin); rows start wide enough for a particle packed at dx
         skin = exp.neighbour_skin
-        self._list_radius = self.ctx.support * (1.0 + skin)
         self._list_slack2 = (0.5 * skin * self.ctx.support) ** 2
         ball = (math.pi * (self._list_radius / exp.dx) ** 2 if dim == 2
                 else 4.0 / 3.0 * math.pi * (self._list_radius / exp.dx) ** 3)

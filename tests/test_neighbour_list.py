@@ -47,13 +47,25 @@ def _rates_copy(sim):
     return r.acc.copy(), r.drho.copy(), r.sig.copy()
 
 
-def test_list_holds_exactly_the_pairs_within_support_plus_skin(sim):
-    sim.invalidate_neighbours()
-    sim.update_neighbours()
-    expected = _brute_force_rows(sim)
-    got = [set(sim._nbr[i, :sim._nnb[i]].tolist()) for i in range(sim.state.n)]
-    assert got == expected
-    assert sum(map(len, expected)) > 10 * sim.state.count(FLUID)  # not vacuous
+@pytest.mark.parametrize("jitter", [0.0, 1.0], ids=["as run", "jittered"])
+def test_list_holds_exactly_the_pairs_within_support_plus_skin(sim, jitter):
+    """Also with the fluid jittered by up to a particle spacing, so that every offset of a particle
+    within its cell occurs (pairs beyond the support but inside the skin lie up to two cells of side
+    support apart: the cells must be as large as the listed radius)."""
+    pos0 = sim.state.pos.copy()
+    fluid = sim.state.kind == FLUID
+    rng = np.random.default_rng(7)
+    try:
+        sim.state.pos[:, fluid] += jitter * sim.ctx.dx * rng.uniform(-1.0, 1.0, (2, fluid.sum()))
+        sim.invalidate_neighbours()
+        sim.update_neighbours()
+        expected = _brute_force_rows(sim)
+        got = [set(sim._nbr[i, :sim._nnb[i]].tolist()) for i in range(sim.state.n)]
+        assert got == expected
+        assert sum(map(len, expected)) > 10 * sim.state.count(FLUID)  # not vacuous
+    finally:
+        sim.state.pos[...] = pos0
+        sim.invalidate_neighbours()
 
 
 def test_list_is_kept_below_half_the_skin_and_rebuilt_beyond(sim):
