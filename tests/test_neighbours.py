@@ -54,3 +54,37 @@ def test_convex_corners_do_not_flag_crossings():
     tank = np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])  # concave corners keep the check
     _, _, _, d = Repulsive().discretise(tank, 0.1)
     assert np.isfinite(d).all()
+
+
+@pytest.mark.parametrize("dim,wall_rows", [(2, False), (2, True), (3, False), (3, True)])
+def test_verlet_list_matches_brute_force(dim, wall_rows):
+    """build_neighbour_list in 2D and 3D: the pairs within the radius, wall-wall pairs left out, wall
+    rows only when asked for; a row too narrow reports its true length."""
+    from sphframe.neighbours import build_neighbour_list
+
+    rng = np.random.default_rng(3)
+    n = 1200
+    lower, upper = np.zeros(dim), np.array([2.0, 1.0, 0.7][:dim])
+    pos = np.ascontiguousarray((rng.random((n, dim)) * (upper - lower) + lower).T)
+    kind = (rng.random(n) < 0.3).astype(np.int8)  # 30 % wall particles
+    radius = 0.12
+    grid = CellGrid.cover(lower, upper, radius, tile=4)
+    cell_of, order = np.zeros(n, np.int64), np.zeros(n, np.int64)
+    start = np.zeros(grid.n_cells + 1, np.int64)
+    bin_particles(pos, grid.lower, 1 / grid.cell, grid.shape, cell_of, start, np.zeros(grid.n_cells, np.int64),
+                  order, np.zeros(n, np.int8))
+    d2 = ((pos[:, :, None] - pos[:, None, :]) ** 2).sum(axis=0)
+    near = d2 < radius**2
+    np.fill_diagonal(near, False)
+    wall = kind != 0
+    near[np.ix_(wall, wall)] = False
+    if not wall_rows:
+        near[wall, :] = False
+    longest = int(near.sum(axis=1).max())
+    nbr, nnb = np.zeros((n, longest), np.uint32), np.zeros(n, np.int32)
+    assert build_neighbour_list(pos, kind, order, cell_of, start, grid.shape, radius, wall_rows, nbr, nnb) == longest
+    for i in range(n):
+        assert set(nbr[i, :nnb[i]].tolist()) == set(np.flatnonzero(near[i]).tolist())
+    narrow, nnb2 = np.zeros((n, longest - 2), np.uint32), np.zeros(n, np.int32)
+    assert build_neighbour_list(pos, kind, order, cell_of, start, grid.shape, radius, wall_rows, narrow, nnb2) == longest
+    assert nnb2.max() == longest - 2
