@@ -219,11 +219,13 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--dpi", type=int, default=120, help="resolution (dots per inch)")
     rd.set_defaults(func=cmd_render)
     st = sub.add_parser("study", help="accuracy against cost over resolutions and methods (CSV + Pareto PNG)")
-    st.add_argument("scene", choices=("dam_break", "still_water"))
+    st.add_argument("scene", choices=("dam_break", "still_water", "saville"))
     st.add_argument("--resolutions", type=int, nargs="+", default=[20, 30, 40],
-                    help="particles across the column width (dam_break) or the depth (still_water)")
+                    help="particles across the column width (dam_break), the depth (still_water) or the "
+                    "wave height (saville)")
     st.add_argument("--method", action="append", default=None, metavar="NAME[:PATH=VALUE,...]",
-                    help="a preset (paper, dbc, dbc_artificial, wendland, symplectic) or name:overrides; repeat")
+                    help="a preset (paper, paper_fast, dbc, dbc_artificial, dbc_artificial_fast, wendland, "
+                    "symplectic, recommended) or name:overrides; repeat")
     st.add_argument("--out", "-o", default="study", help="output folder")
     st.set_defaults(func=cmd_study)
     return p

@@ -12,6 +12,10 @@ Scenes (each: an experiment file + an error measure computed from the run):
   resolution = L/dx (column width over particle spacing).
 * ``still_water`` -- L2 relative error of the interior pressure against rho g (H - y) after 2 s;
   resolution = H/dx (water depth over particle spacing).
+* ``saville`` -- the paper's case 3.1, configuration 1 (``examples/saville_1to3.yaml``, 45 s):
+  relative error of the mean overtopping mu over waves 2-6 against the paper's SPHysics value
+  (61.2e-3, which the paper finds within 7 % of Saville's measurement); resolution = H/dx (wave
+  height 1 m over particle spacing; the paper's dx = 0.05 m is 20).  Minutes per run.
 """
 from __future__ import annotations
 
@@ -50,6 +54,8 @@ PRESETS = {
     "symplectic": ["integrator.type=symplectic"],
     "paper_fast": ["fast_math=true"],  # the paper's, pair loop compiled with fast-math
     "dbc_artificial_fast": ["boundary.type=dynamic", "viscosity.type=artificial", "fast_math=true"],
+    # the wave-propagation settings of docs/validation.md
+    "recommended": ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1"],
 }
 
 
@@ -110,8 +116,29 @@ def _still_water(resolution: int, overrides, out: Path):
     return exp, error
 
 
+SAVILLE_MU_SPHYSICS = 61.2e-3  # the paper's Table 2, configuration 1; within 7 % of Saville's data
+
+
+def _saville(resolution: int, overrides, out: Path):
+    from .analysis.run import analyse_run
+    from .config import load_experiment
+
+    exp = load_experiment(ROOT / "examples" / "saville_1to3.yaml",
+                          [f"dx={1.0 / resolution}", "time.end=45.0", "output.snapshots=false",
+                           f"output.path={out}", "output.overwrite=true"] + list(overrides))
+
+    def error(sim):
+        ov = analyse_run(out, n1=2, n2=6, period=4.73, height=1.0).overtopping[0]
+        if ov.mu is None:
+            return float("nan")
+        return abs(ov.mu / SAVILLE_MU_SPHYSICS - 1.0)
+
+    return exp, error
+
+
 SCENES = {"dam_break": (_dam_break, "RMS front error vs Koshizuka & Oka", "L/dx"),
-          "still_water": (_still_water, "L2 pressure error after 2 s", "H/dx")}
+          "still_water": (_still_water, "L2 pressure error after 2 s", "H/dx"),
+          "saville": (_saville, "|mu / mu_SPHysics - 1|, Saville configuration 1, waves 2-6", "H/dx")}
 
 
 def run_study(scene: str, resolutions, methods: list[Method], out_dir: Path, log=print):

@@ -29,3 +29,28 @@ def test_still_water_study_writes_csv_and_chart(tmp_path):
     with open(csv_path) as f:
         assert list(csv.DictReader(f))[0]["method"] == "dbc_artificial"
     assert png.stat().st_size > 10_000
+
+
+def test_every_preset_and_scene_builds_a_valid_experiment(tmp_path):
+    """Presets are overrides of the experiment files: each must validate against every scene
+    (a renamed field would otherwise surface only minutes into a study)."""
+    from sphframe.study import PRESETS, SCENES
+
+    for scene, (build, _, _) in SCENES.items():
+        for name in PRESETS:
+            exp, error = build(10, Method.parse(name).overrides, tmp_path / f"{scene}_{name}.h5")
+            assert exp.dx > 0 and callable(error)
+    exp, _ = SCENES["saville"][0](20, [], tmp_path / "s.h5")
+    assert exp.dx == pytest.approx(0.05) and exp.time.end >= 43.0  # the paper's dx; waves 2-6 end by 42.6 s
+
+
+def test_command_line_offers_every_scene_and_preset():
+    from sphframe.cli import build_parser
+    from sphframe.study import PRESETS, SCENES
+
+    parser = build_parser()
+    for scene in SCENES:
+        assert parser.parse_args(["study", scene]).scene == scene
+    study = next(a for a in parser._subparsers._group_actions[0].choices["study"]._actions
+                 if "--method" in a.option_strings)
+    assert all(name in study.help for name in PRESETS)
