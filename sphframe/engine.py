@@ -21,7 +21,6 @@ from numba import njit, prange
 from numba.core.caching import FunctionCache
 
 from .context import BuildContext
-from .neighbours import REACH, row_spans
 from .particles import FLUID
 
 
@@ -166,8 +165,6 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
     SPS = viscosity.needs_velocity_gradient
     LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
     n_stress = viscosity.n_stress(DIM)
-    R = REACH  # cells of side (list radius)/REACH: a (2R+1)^dim stencil (Shepard filter)
-    ZLO, ZHI = (-R, R + 1) if THREE else (0, 1)
 
     w, gradf = kernel.build(DIM, ctx.h)
     visc = viscosity.build(ctx)
@@ -395,9 +392,10 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
                                  0.0, 0.0, 0.0, rho[i])
 
     @parallel
-    def shepard(pos, rho, mass, kind, order, cell_of, cell_start, shape, out):
+    def shepard(pos, rho, mass, kind, nbr, nnb, out):
         """Shepard density filter rho_a = sum m_b W_ab / sum (m_b/rho_b) W_ab (self included) over
-        fluid (and, for dynamic boundaries, wall) particles; fluid particles only are updated."""
+        fluid (and, for dynamic boundaries, wall) particles of the Verlet list; fluid particles only
+        are updated."""
         n = rho.shape[0]
         w0 = w(0.0)
         for i in prange(n):
@@ -409,24 +407,19 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
             zi = pos[2, i] if THREE else 0.0
             num = mass[i] * w0
             den = mass[i] / rho[i] * w0
-            c = cell_of[i]
-            for oz in range(ZLO, ZHI):
-                for oy in range(-R, R + 1):
-                    a0, a1, b0, b1 = row_spans(cell_start, shape, c, oy, oz, R)
-                    for kk in range(a0, a1 + b1 - b0):  # the second span continues the first
-                        k = kk if kk < a1 else kk - a1 + b0
-                        j = order[k]
-                        if j == i or (kind[j] != FLUID and not FLUID_LIKE):
-                            continue
-                        rx = xi - pos[0, j]
-                        ry = yi - pos[1, j]
-                        rz = (zi - pos[2, j]) if THREE else 0.0
-                        r2 = rx * rx + ry * ry + rz * rz
-                        if r2 >= SUP2:
-                            continue
-                        wij = mass[j] * w(math.sqrt(r2))
-                        num += wij
-                        den += wij / rho[j]
+            for kk in range(nnb[i]):
+                j = nbr[i, kk]
+                if kind[j] != FLUID and not FLUID_LIKE:
+                    continue
+                rx = xi - pos[0, j]
+                ry = yi - pos[1, j]
+                rz = (zi - pos[2, j]) if THREE else 0.0
+                r2 = rx * rx + ry * ry + rz * rz
+                if r2 >= SUP2:
+                    continue
+                wij = mass[j] * w(math.sqrt(r2))
+                num += wij
+                den += wij / rho[j]
             out[i] = num / den
         for i in prange(n):
             rho[i] = out[i]

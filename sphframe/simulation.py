@@ -312,11 +312,10 @@ class Simulation:
         self.evaluations += 1
 
     def filter_density(self):
-        """Shepard filter of the fluid density (one compiled call after a fresh binning)."""
-        self.bin()
+        """Shepard filter of the fluid density (one compiled call over the Verlet list)."""
+        self.update_neighbours()
         s = self.state
-        self.physics.shepard(s.pos, s.rho, s.mass, s.kind, self._order, self._cell_of, self._cell_start,
-                             self.grid.shape, self._rho_tmp)
+        self.physics.shepard(s.pos, s.rho, s.mass, s.kind, self._nbr, self._nnb, self._rho_tmp)
 
     def dt_limits(self):
         r = self.rates

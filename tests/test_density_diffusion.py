@@ -67,3 +67,30 @@ def test_hydrostatic_state_is_left_alone():
     Dbump, _, _ = _diffusion(0.1, [0.0, -9.81], bump=0.01)
     # the stratification's own diffusion is < 1 % of that of a 1 % bump anywhere in the tank
     assert np.abs(D[fluid]).max() < 0.01 * abs(Dbump[i0])
+
+
+@pytest.mark.parametrize("boundary", ["dynamic", "repulsive"])
+def test_shepard_filter_keeps_a_uniform_density_and_smooths_a_bump(boundary):
+    """The Shepard filter (``shepard_every``) over the Verlet list: a uniform density is a fixed
+    point whatever the particle arrangement; a single particle's excess is spread over its
+    neighbours, and only fluid particles change."""
+    exp = make_experiment(
+        name="shepard", dx=DX, sound_speed=20.0, shepard_every=30,
+        scene=[{"type": "tank", "lower": [0, 0], "upper": [0.4, 0.4]},
+               {"type": "fluid_block", "lower": [0, 0], "upper": [0.4, 0.3]}],
+        boundary={"type": boundary}, time={"end": 1.0}, output={"snapshots": False})
+    sim = Simulation(exp)
+    s = sim.state
+    rho0 = sim.ctx.rho0
+    s.rho[:] = rho0
+    wall_rho = s.rho[s.kind != 0].copy()
+    sim.filter_density()
+    np.testing.assert_allclose(s.rho, rho0, rtol=1e-12)
+    f = np.flatnonzero(s.kind == 0)
+    i0 = f[np.argmin(np.hypot(s.pos[0, f] - 0.2, s.pos[1, f] - 0.15))]
+    s.rho[i0] = 1.01 * rho0
+    sim.filter_density()
+    assert rho0 < s.rho[i0] < 1.005 * rho0  # the excess is spread out...
+    near = f[(np.hypot(s.pos[0, f] - s.pos[0, i0], s.pos[1, f] - s.pos[1, i0]) < sim.ctx.support) & (f != i0)]
+    assert len(near) > 8 and np.all(s.rho[near] > rho0)  # ...over the neighbours
+    np.testing.assert_array_equal(s.rho[s.kind != 0], wall_rho)
