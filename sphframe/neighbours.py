@@ -33,7 +33,7 @@ class CellGrid:
 
     @classmethod
     def cover(cls, lower, upper, cell: float, tile: int | None = None) -> "CellGrid":
-        """Cells of side ``cell`` (pass the list radius / REACH for the physics loops)."""
+        """Cells of side ``cell`` (pass the Verlet list radius / REACH for build_neighbour_list)."""
         lower = np.asarray(lower, float)
         upper = np.asarray(upper, float)
         dim = len(lower)
@@ -132,7 +132,7 @@ def bin_particles(pos, lower, inv_cell, shape, cell_of, cell_start, fill, order,
 @njit(parallel=True, cache=True)
 def neighbour_counts(pos, order, cell_of, cell_start, shape, radius, reach, out):
     """Number of other particles within ``radius`` of each particle (uses the cell list; for tests
-    and diagnostics -- the physics loops use the same ``row_spans``)."""
+    and diagnostics -- build_neighbour_list walks the same ``row_spans``)."""
     dim = pos.shape[0]
     r2max = radius * radius
     zlo, zhi = (-reach, reach + 1) if dim == 3 else (0, 1)
