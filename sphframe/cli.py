@@ -12,15 +12,7 @@ import sys
 import textwrap
 
 from .config import ExperimentError, load_experiment
-
-
-def _fmt_time(s: float) -> str:
-    if s != s or s == float("inf"):
-        return "--"
-    s = int(round(s))
-    h, rem = divmod(s, 3600)
-    m, sec = divmod(rem, 60)
-    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
+from .sweep import fmt_duration as _fmt_time
 
 
 def _progress_printer(stream):
@@ -154,8 +146,56 @@ def cmd_study(args) -> int:
         methods = [Method.parse(m) for m in (args.method or ["paper"])]
     except ValueError as exc:
         raise ExperimentError(str(exc)) from None
-    rows, csv_path, png = run_study(args.scene, args.resolutions, methods, Path(args.out))
+    rows, csv_path, png = run_study(args.scene, args.resolutions, methods, Path(args.out), workers=args.workers,
+                                    threads=args.threads_per_worker)
     print(f"results: {csv_path}\nPareto chart: {png}")
+    return 0
+
+
+def sweep_spec_from_args(args):
+    """The sweep of ``sphframe sweep``: a sweep file extended by the options, or the experiment file
+    with the options; also (spec, base folder of its relative paths)."""
+    from pathlib import Path
+
+    from .study import Method
+    from .sweep import SweepSpec, is_sweep_file, load_sweep, parse_axis, parse_metric
+
+    if is_sweep_file(args.experiment):
+        spec, base = load_sweep(args.experiment)
+        data = spec.model_dump()
+    else:
+        data, base = {"experiment": str(Path(args.experiment).resolve())}, Path.cwd()
+    data["set"] = list(data.get("set", [])) + list(args.set)
+    data["grid"] = {**data.get("grid", {}), **dict(parse_axis(g) for g in args.grid)}
+    try:
+        methods = [Method.parse(m) for m in args.method]
+    except ValueError as exc:
+        raise ExperimentError(str(exc)) from None
+    data["methods"] = {**data.get("methods", {}), **{m.name: m.overrides for m in methods}}
+    data["metrics"] = list(data.get("metrics", [])) + [parse_metric(m) for m in args.metric]
+    for key in ("workers", "threads_per_worker", "scheduler"):
+        if getattr(args, key) is not None:
+            data[key] = getattr(args, key)
+    data["zip"] = data.get("zip", False) or args.zip
+    data["retry_failed"] = data.get("retry_failed", False) or args.retry_failed
+    try:
+        return SweepSpec.model_validate(data), base
+    except Exception as exc:  # pydantic's ValidationError
+        from .config import format_errors
+
+        raise ExperimentError(format_errors(exc, "sweep")) from None
+
+
+def cmd_sweep(args) -> int:
+    from .sweep import run_sweep
+
+    spec, base = sweep_spec_from_args(args)
+    if not spec.grid and not spec.methods:
+        raise ExperimentError("sweep: no axis: give --grid PATH=V1,V2,... or --method (or grid: in the sweep file)")
+    result = run_sweep(spec, args.out, base_dir=base, quiet=args.quiet)
+    if args.quiet:
+        print(f"{result.counts['points']} points: {result.counts['ran']} ran, {result.counts['cached']} cached, "
+              f"{result.counts['failed']} failed or invalid; results {result.csv}")
     return 0
 
 
@@ -226,8 +266,34 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--method", action="append", default=None, metavar="NAME[:PATH=VALUE,...]",
                     help="a preset (paper, paper_fast, dbc, dbc_artificial, dbc_artificial_fast, wendland, "
                     "symplectic, recommended) or name:overrides; repeat")
-    st.add_argument("--out", "-o", default="study", help="output folder")
+    st.add_argument("--out", "-o", default="study", help="output folder (the runs: <out>/<scene>/runs, cached)")
+    st.add_argument("--workers", type=int, default=1, help="runs side by side (default 1: clean timings)")
+    st.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=1,
+                    help="numba threads per run (default 1)")
     st.set_defaults(func=cmd_study)
+    sw = sub.add_parser("sweep", help="many runs of one experiment on Dask: a results table of metrics",
+                        description="Runs every point of the axes (the product, or --zip), caches each run "
+                        "by the hash of its validated experiment and the code versions in OUT/runs, and "
+                        "writes OUT/results.csv as runs finish; the same command again runs only what is "
+                        "missing.  EXP is an experiment file or a sweep file (docs/sweeps.md).")
+    sw.add_argument("experiment", help="experiment file, or sweep file (YAML/TOML with `experiment:`)")
+    sw.add_argument("--grid", action="append", default=[], metavar="PATH=V1,V2,...",
+                    help="an axis: a field and its values (in the field's unit), e.g. --grid dx=0.02,0.01")
+    sw.add_argument("--method", action="append", default=[], metavar="NAME[:PATH=VALUE,...]",
+                    help="a value of the `method` axis: a preset (see `sphframe study --help`) or overrides")
+    sw.add_argument("--zip", action="store_true", help="pair the axes value by value instead of every combination")
+    sw.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override for every point")
+    sw.add_argument("--metric", action="append", default=[], metavar="NAME[:OPTION=VALUE,...]",
+                    help="a metric plugin (`sphframe plugins`), e.g. --metric mu --metric gauge_height:column=eta_x6")
+    sw.add_argument("--out", "-o", default="sweep", help="sweep folder: runs/, results.csv (default ./sweep)")
+    sw.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
+    sw.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
+                    help="numba threads per run (default 1)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+    sw.add_argument("--retry-failed", action="store_true", help="rerun points whose cached run blew up")
+    sw.add_argument("--quiet", "-q", action="store_true", help="no line per run, only the summary")
+    sw.set_defaults(func=cmd_sweep)
     return p
 
 

@@ -1,4 +1,4 @@
-"""The six plugin families of sphframe.
+"""The plugin families of sphframe: six for the physics and the run, one for the metrics of sweeps.
 
 A plugin is a class deriving from one of the abstract interfaces below.  It names itself with
 ``type_name`` (unique inside its family), carries a pydantic ``Config`` model whose ``type`` field is
@@ -22,6 +22,8 @@ Contracts of the compiled pieces (all arguments float64 unless said; 2D code pas
 * Wavemaker: ``kinematics(t, x0, y0, z0) -> (x, y, z, u, v, w, nx, ny, nz)``: position, velocity
   and wall normal at time t of the paddle particle whose rest position is (x0, y0, z0).
 * Integrator and Probe: plain Python objects that orchestrate compiled calls; see their docstrings.
+* Metric: a plain Python function of a finished run file (no compiled piece): ``compute(run)``
+  returns one number for the results table of a sweep (see :class:`Metric`).
 """
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ import abc
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, Field
 
 if TYPE_CHECKING:  # pragma: no cover
     from .context import BuildContext
@@ -225,6 +227,47 @@ class Probe(Plugin):
         return [""] * len(self.columns())
 
 
+# --------------------------------------------------------------------------------------------------
+class MetricUnavailable(Exception):
+    """A metric cannot be computed for this run; the message says why (the sweep records NaN and it)."""
+
+
+class MetricConfig(PluginConfig):
+    """Base of every metric's configuration: its column name and an optional reference value."""
+
+    name: str | None = Field(None, description="column name in the results table; default the type")
+    relative_to: float | None = Field(None, description="report |value / relative_to - 1| instead of "
+                                      "the value (-); in the metric's own unit")
+
+
+class Metric(Plugin):
+    """A named number computed from a finished run file: a column of a sweep's results table.
+
+    ``compute(run)`` receives a :class:`sphframe.analysis.run.RunFile` (root attributes, the stored
+    experiment, probes, lost table, ``path`` for anything else, ``memo`` to share work between
+    metrics of the same file) and returns a float; it raises :class:`MetricUnavailable` with a
+    reason when the run does not allow it (the sweep then records NaN and the reason).  ``unit``
+    names the unit of the value.
+    """
+
+    family = "metric"
+    unit: ClassVar[str] = "-"
+    Config: ClassVar[type[MetricConfig]] = MetricConfig
+
+    @property
+    def name(self) -> str:
+        return self.config.name or self.type_name
+
+    @abc.abstractmethod
+    def compute(self, run) -> float: ...
+
+    def evaluate(self, run) -> float:
+        """``compute`` then, with ``relative_to``, the relative deviation from it."""
+        value = float(self.compute(run))
+        ref = self.config.relative_to
+        return abs(value / ref - 1.0) if ref is not None else value
+
+
 FAMILIES: dict[str, type[Plugin]] = {
     "kernel": Kernel,
     "viscosity": Viscosity,
@@ -232,4 +275,5 @@ FAMILIES: dict[str, type[Plugin]] = {
     "wavemaker": Wavemaker,
     "integrator": Integrator,
     "probe": Probe,
+    "metric": Metric,
 }

@@ -130,7 +130,7 @@ def build_registry(autoload: bool | None = None) -> Registry:
         import importlib
 
         for mod in ("kernels", "viscosity", "boundaries", "integrators", "probes", "wavemakers", "gauges",
-                    "coastal_probes"):
+                    "coastal_probes", "metrics"):
             _register_module(pm, registry, importlib.import_module(f"sphframe_plugins.{mod}"),
                              f"{PROJECT} (source tree)")
     for ep in eps:

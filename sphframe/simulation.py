@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import numba
 from numba import njit, prange
 
 from . import scene as _scene
@@ -412,7 +413,8 @@ class Simulation:
         inv = np.argsort(s.pid, kind="stable")
         c = self.ctx
         attrs = dict(dim=c.dim, dx=c.dx, h=c.h, c0=c.c0, rho0=c.rho0, still_water_level=c.still_water_level,
-                     depth=c.depth, n_fluid=s.count(FLUID), n_particles=s.n,
+                     depth=c.depth, support=c.support, n_fluid=s.count(FLUID), n_particles=s.n,
+                     threads=numba.get_num_threads(),
                      domain_lower=self.lower, domain_upper=self.upper, name=self.exp.name)
         writer.write_header(self.exp.model_dump_json(), versions(self.registry), attrs,
                             {"pid": s.pid[inv], "kind": s.kind[inv], "mass": s.mass[inv]})
@@ -444,6 +446,7 @@ class Simulation:
         sim_t0 = self.time
         status, message = "completed", ""
         n = self.state.n
+        first_step = math.nan  # wall time of the first step (holds a new loop's compilation)
         try:
             while True:
                 for k, p in enumerate(self.probes):
@@ -464,6 +467,8 @@ class Simulation:
                 self.dt = self.integrator.step(self)
                 self.time += self.dt
                 self.step_count += 1
+                if first_step != first_step:
+                    first_step = _time.perf_counter() - t0
                 if self.time < relax_end:
                     damp_velocities(self.state.vel, self.state.kind, math.exp(-self.dt / relax_tau))
                 if shepard and self.step_count % shepard == 0:
@@ -484,12 +489,16 @@ class Simulation:
         except KeyboardInterrupt:
             status, message = "interrupted", f"interrupted at t = {self.time:.6g} s"
             raise
+        except Exception as exc:  # anything else (a plugin's bug, memory, disk) is not a completed run
+            status, message = "failed", f"t = {self.time:.6g} s: {type(exc).__name__}: {exc}"
+            raise
         finally:
             wall = _time.perf_counter() - t0
             if writer is not None:
                 writer.write_lost(self.lost)
                 writer.close(status, message, steps=self.step_count, time=self.time, wall_time=wall,
-                             evaluations=self.evaluations, n_lost=len(self.lost))
+                             evaluations=self.evaluations, n_lost=len(self.lost),
+                             first_step_wall=first_step if first_step == first_step else 0.0)
             self.wall_time = wall
         result = RunResult(status, self.step_count, self.time, wall, writer.path if writer else None,
                            particles=n, message=message, lost=len(self.lost))

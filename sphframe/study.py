@@ -1,10 +1,15 @@
 """Accuracy against cost: run one validation scene over resolutions and method choices.
 
+A study is a preset of the sweep engine (:mod:`sphframe.sweep`): the scene's experiment, a ``method``
+axis (presets or overrides) and a ``dx`` axis, and the scene's error as the metric; its runs are
+cached in ``<out>/<scene>/runs`` like any sweep's, so a study run again runs only what is missing.
+
 ``sphframe study dam_break --resolutions 20 30 40 --method paper --method dbc:boundary.type=dynamic``
 writes ``<out>/<scene>_study.csv`` and a Pareto chart ``<out>/<scene>_study.png`` (error against
 wall time, the non-dominated configurations joined), so a user sees which configuration buys accuracy
 cheapest.  Wall time excludes the one-off compilation of each new loop (the first step), which is
-recorded separately.
+recorded separately; runs go one at a time unless ``workers`` > 1 (side-by-side runs share the cores
+and the memory bandwidth, so their wall times are not those of a quiet machine).
 
 Scenes (each: an experiment file + an error measure computed from the run):
 
@@ -20,11 +25,12 @@ Scenes (each: an experiment file + an error measure computed from the run):
 from __future__ import annotations
 
 import csv
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from .analysis.reference import reference_data  # noqa: F401  (re-exported: validation scripts read it here)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -59,129 +65,93 @@ PRESETS = {
 }
 
 
-def reference_data(name):
-    """A reference CSV of ``validation/data`` as a dict of columns (comment lines start with #)."""
-    lines = [l for l in (ROOT / "validation" / "data" / name).read_text().splitlines()
-             if l and not l.startswith("#")]
-    head = lines[0].split(",")
-    rows = np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
-    return {h: rows[:, k] for k, h in enumerate(head)}
+@dataclass
+class Scene:
+    """A study scene: a base experiment (a file of the project or a mapping), overrides for every
+    run, the length that turns a resolution into dx (dx = scale / resolution) and the error metric."""
+
+    experiment: str | dict
+    overrides: list[str]
+    scale: float
+    metric: dict
+    error_label: str
+    res_label: str
+
+    def base(self):
+        return str(ROOT / self.experiment) if isinstance(self.experiment, str) else self.experiment
 
 
-def _dam_break(resolution: int, overrides, out: Path):
-    from .config import load_experiment
-
-    L = 0.146
-    exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
-                          [f"dx={L / resolution}", "time.end=0.27", "time.output_interval=0.27",
-                           f"output.path={out}", "output.overwrite=true"] + list(overrides))
-
-    def error(sim):
-        from .output import read_probe
-
-        _, d = read_probe(out, "front")
-        T = d[:, 0] * np.sqrt(2 * 9.81 / L)
-        ko = reference_data("koshizuka_oka_1996_front.csv")
-        e = np.interp(ko["T"], T, d[:, 1] / L) / ko["Z"] - 1.0
-        return float(np.sqrt(np.mean(e**2)))
-
-    return exp, error
-
-
-def _still_water(resolution: int, overrides, out: Path):
-    from .config import apply_override, validate
-
-    depth, width = 0.3, 0.4
-    dx = depth / resolution
-    data = dict(
-        name="still_water", dx=dx, sound_speed_coefficient=10.0, shepard_every=30,
-        scene=[{"type": "tank", "lower": [0, 0], "upper": [width, 1.5 * depth]},
-               {"type": "fluid_block", "lower": [0, 0], "upper": [width, depth]}],
-        time={"end": 2.0, "output_interval": 2.0}, output={"path": str(out), "overwrite": True})
-    for o in overrides:
-        apply_override(data, o)
-    exp = validate(data)
-
-    def error(sim):
-        s = sim.state
-        f = s.kind == 0
-        x, y = s.pos[0, f], s.pos[1, f]
-        p = sim.pressure()[f]
-        surface = y.max() + 0.5 * dx
-        ref = sim.ctx.rho0 * 9.81 * (surface - y)
-        k = sim.ctx.support
-        inner = (x > k) & (x < width - k) & (y > k) & (y < surface - k)
-        return float(np.sqrt(np.mean((p[inner] - ref[inner]) ** 2) / np.mean(ref[inner] ** 2)))
-
-    return exp, error
-
+STILL_WATER = dict(
+    name="still_water", dx=0.3 / 10, sound_speed_coefficient=10.0, shepard_every=30,
+    scene=[{"type": "tank", "lower": [0, 0], "upper": [0.4, 0.45]},
+           {"type": "fluid_block", "lower": [0, 0], "upper": [0.4, 0.3]}],
+    time={"end": 2.0, "output_interval": 2.0})
 
 SAVILLE_MU_SPHYSICS = 61.2e-3  # the paper's Table 2, configuration 1; within 7 % of Saville's data
 
-
-def _saville(resolution: int, overrides, out: Path):
-    from .analysis.run import analyse_run
-    from .config import load_experiment
-
-    exp = load_experiment(ROOT / "examples" / "saville_1to3.yaml",
-                          [f"dx={1.0 / resolution}", "time.end=45.0", "output.snapshots=false",
-                           f"output.path={out}", "output.overwrite=true"] + list(overrides))
-
-    def error(sim):
-        ov = analyse_run(out, n1=2, n2=6, period=4.73, height=1.0).overtopping[0]
-        if ov.mu is None:
-            return float("nan")
-        return abs(ov.mu / SAVILLE_MU_SPHYSICS - 1.0)
-
-    return exp, error
+SCENES = {
+    "dam_break": Scene("examples/dam_break_2d.yaml", ["time.end=0.27", "time.output_interval=0.27"], 0.146,
+                       {"type": "front_rms", "name": "error", "length": 0.146},
+                       "RMS front error vs Koshizuka & Oka", "L/dx"),
+    "still_water": Scene(STILL_WATER, [], 0.3, {"type": "hydrostatic_error", "name": "error"},
+                         "L2 pressure error after 2 s", "H/dx"),
+    "saville": Scene("examples/saville_1to3.yaml", ["time.end=45.0", "output.snapshots=false"], 1.0,
+                     {"type": "mu", "name": "error", "n1": 2, "n2": 6, "period": 4.73, "height": 1.0,
+                      "relative_to": SAVILLE_MU_SPHYSICS},
+                     "|mu / mu_SPHysics - 1|, Saville configuration 1, waves 2-6", "H/dx"),
+}
 
 
-SCENES = {"dam_break": (_dam_break, "RMS front error vs Koshizuka & Oka", "L/dx"),
-          "still_water": (_still_water, "L2 pressure error after 2 s", "H/dx"),
-          "saville": (_saville, "|mu / mu_SPHysics - 1|, Saville configuration 1, waves 2-6", "H/dx")}
-
-
-def run_study(scene: str, resolutions, methods: list[Method], out_dir: Path, log=print):
-    import numba
-
-    from .simulation import Simulation, SimulationError
+def study_sweep(scene: str, resolutions, methods: list[Method], workers: int = 1, threads: int = 1):
+    """The sweep a study runs: methods x dx = scale / resolution, the scene's error metric."""
+    from .sweep import SweepSpec
 
     if scene not in SCENES:
         raise ValueError(f"unknown study scene {scene!r}; choose from {sorted(SCENES)}")
-    build, error_label, res_label = SCENES[scene]
-    out_dir.mkdir(parents=True, exist_ok=True)
+    sc = SCENES[scene]
+    return SweepSpec(experiment=sc.base(), set=sc.overrides,
+                     grid={"dx": [sc.scale / float(r) for r in resolutions]},
+                     methods={m.name: m.overrides for m in methods}, metrics=[sc.metric],
+                     workers=workers, threads_per_worker=threads)
+
+
+def run_study(scene: str, resolutions, methods: list[Method], out_dir: Path, log=print, workers: int = 1,
+              threads: int = 1):
+    """Run the study as a sweep in ``out_dir/<scene>`` (cached, resumable), then write
+    ``<scene>_study.csv`` and the Pareto chart ``<scene>_study.png`` in ``out_dir``."""
+    from .sweep import run_sweep
+
+    spec = study_sweep(scene, resolutions, methods, workers, threads)
+    sc = SCENES[scene]
+    result = run_sweep(spec, Path(out_dir) / scene, log=log)
+    overrides = {m.name: " ".join(m.overrides) for m in methods}
     rows = []
-    for m in methods:
-        for res in resolutions:
-            exp, error = build(int(res), m.overrides, out_dir / f"{scene}_{m.name}_{res}.h5")
-            sim = Simulation(exp)
-            first = {}
-            t_start = time.perf_counter()
-            status = "completed"
-            try:
-                sim.on_step = (lambda: first.setdefault("t", time.perf_counter()))  # first step ends
-                sim.run()
-                err = error(sim)
-            except SimulationError as exc:
-                status, err = f"failed: {exc}", float("nan")
-            wall = time.perf_counter() - t_start
-            compile_s = first.get("t", t_start) - t_start
-            row = dict(scene=scene, method=m.name, overrides=" ".join(m.overrides), resolution=res,
-                       particles=sim.state.n, fluid=sim.state.count(0), steps=sim.step_count,
-                       threads=numba.get_num_threads(),
-                       wall_s=round(wall - compile_s, 2), first_step_s=round(compile_s, 2), error=err,
-                       status=status)
-            log(f"{m.name:>16} {res_label}={res:<4} particles={row['particles']:<7} steps={row['steps']:<6} "
-                f"wall={row['wall_s']:>8.1f} s  error={err:.4f}  {status[:60]}")
-            rows.append(row)
-    csv_path = out_dir / f"{scene}_study.csv"
+    for r in result.rows:
+        wall, first = _num(r.get("wall_s")), _num(r.get("first_step_s"))
+        rows.append(dict(scene=scene, method=r["method"], overrides=overrides[r["method"]],
+                         resolution=round(sc.scale / float(r["dx"]), 6), particles=r.get("particles"),
+                         fluid=r.get("fluid"), steps=r.get("steps"), threads=r.get("threads"),
+                         wall_s=round(wall - first, 2), first_step_s=round(first, 2),
+                         error=_num(r.get("error")), status=_status(r)))
+    csv_path = Path(out_dir) / f"{scene}_study.csv"
     with open(csv_path, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    png = out_dir / f"{scene}_study.png"
-    pareto_chart(rows, png, f"{scene}: {error_label}", res_label)
+    png = Path(out_dir) / f"{scene}_study.png"
+    pareto_chart(rows, png, f"{scene}: {sc.error_label}", sc.res_label)
     return rows, csv_path, png
+
+
+def _num(v) -> float:
+    try:
+        return float(v)
+    except (TypeError, ValueError):
+        return float("nan")
+
+
+def _status(row) -> str:
+    return "completed" if row["status"] == "completed" else f"{row['status']}: {row.get('message', '')}"
 
 
 def pareto_front(rows):

@@ -31,16 +31,22 @@ def test_still_water_study_writes_csv_and_chart(tmp_path):
     assert png.stat().st_size > 10_000
 
 
-def test_every_preset_and_scene_builds_a_valid_experiment(tmp_path):
-    """Presets are overrides of the experiment files: each must validate against every scene
-    (a renamed field would otherwise surface only minutes into a study)."""
-    from sphframe.study import PRESETS, SCENES
+def test_every_preset_and_scene_builds_a_valid_experiment():
+    """Presets are overrides of the scenes' experiments: each must validate against every scene (a
+    renamed field would otherwise surface only minutes into a study)."""
+    from sphframe.study import PRESETS, SCENES, study_sweep
+    from sphframe.sweep import expand, prepare
 
-    for scene, (build, _, _) in SCENES.items():
-        for name in PRESETS:
-            exp, error = build(10, Method.parse(name).overrides, tmp_path / f"{scene}_{name}.h5")
-            assert exp.dx > 0 and callable(error)
-    exp, _ = SCENES["saville"][0](20, [], tmp_path / "s.h5")
+    for scene in SCENES:
+        spec = study_sweep(scene, [10], [Method.parse(name) for name in PRESETS])
+        points = expand(spec)
+        prepare(points, spec, ".")
+        assert len(points) == len(PRESETS)
+        assert [p.error for p in points] == [""] * len(PRESETS)
+    spec = study_sweep("saville", [20], [Method.parse("paper")])
+    (point,) = expand(spec)
+    prepare([point], spec, ".")
+    exp = point.experiment
     assert exp.dx == pytest.approx(0.05) and exp.time.end >= 43.0  # the paper's dx; waves 2-6 end by 42.6 s
 
 

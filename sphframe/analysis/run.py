@@ -84,6 +84,7 @@ class RunFile:
     probes: dict[str, ProbeRecord]
     lost: int = 0  # fluid particles removed during the run (the `lost` table)
     lost_volume: float = 0.0  # their volume m / rho0 (m^3/m in 2D, m^3 in 3D)
+    memo: dict = field(default_factory=dict, repr=False)  # shared by the metrics of one file
 
 
 def _decode(v):

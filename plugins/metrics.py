@@ -1,0 +1,311 @@
+"""Metrics: named numbers computed from a finished run file, the columns of a sweep's results table.
+
+Each is a :class:`sphframe.interfaces.Metric` registered like every other plugin, so a third-party
+package adds its own the same way.  ``compute(run)`` gets a :class:`sphframe.analysis.run.RunFile`;
+a metric the run does not allow raises :class:`MetricUnavailable` with the reason (the sweep records
+NaN and the reason, never a crash).  Every metric takes ``name`` (its column) and ``relative_to``
+(report |value / relative_to - 1| instead).
+"""
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from sphframe.analysis.reference import reference_data
+from sphframe.interfaces import Metric, MetricConfig, MetricUnavailable
+from sphframe.registry import hookimpl
+
+def _attr(run, key):
+    value = run.attrs.get(key)
+    if value is None:
+        raise MetricUnavailable(f"the run file has no `{key}` attribute (written by an older sphframe?)")
+    return float(value)
+
+
+def _probe(run, name, kind=None):
+    """The probe called ``name``, or the only probe of type ``kind`` when no name is given."""
+    if name is not None:
+        if name not in run.probes:
+            raise MetricUnavailable(f"no probe {name!r} in the run (probes: {sorted(run.probes)})")
+        return run.probes[name]
+    found = [p for p in run.probes.values() if p.type == kind]
+    if len(found) != 1:
+        raise MetricUnavailable(f"{len(found)} probes of type {kind!r} in the run: give `probe:`")
+    return found[0]
+
+
+# ---- run bookkeeping -------------------------------------------------------------------------------
+class WallTimeConfig(MetricConfig):
+    type: Literal["wall_time"] = "wall_time"
+    exclude_first_step: bool = Field(False, description="leave out the first step, which holds the "
+                                     "one-off compilation of a new plugin combination (s)")
+
+
+class WallTime(Metric):
+    """Wall-clock time of the run (s), as measured by the run itself."""
+
+    type_name = "wall_time"
+    Config = WallTimeConfig
+    unit = "s"
+
+    def compute(self, run):
+        wall = _attr(run, "wall_time")
+        return wall - _attr(run, "first_step_wall") if self.config.exclude_first_step else wall
+
+
+class LostConfig(MetricConfig):
+    type: Literal["n_lost"] = "n_lost"
+
+
+class Lost(Metric):
+    """Fluid particles removed during the run (stability.lost_particles: remove) (-)."""
+
+    type_name = "n_lost"
+    Config = LostConfig
+
+    def compute(self, run):
+        return float(run.lost)
+
+
+class StepsConfig(MetricConfig):
+    type: Literal["steps"] = "steps"
+
+
+class Steps(Metric):
+    """Time steps the run took (-)."""
+
+    type_name = "steps"
+    Config = StepsConfig
+
+    def compute(self, run):
+        return _attr(run, "steps")
+
+
+# ---- overtopping (sphframe analyse) --------------------------------------------------------------
+class _OvertoppingConfig(MetricConfig):
+    probe: str | None = Field(None, description="overtopping probe; default the only one of the run")
+    n1: int = Field(2, ge=1, description="first wave of the statistics (1-based) (-)")
+    n2: int = Field(6, ge=1, description="last wave of the statistics (inclusive) (-)")
+    period: float | None = Field(None, gt=0.0, description="wave period T (s); default from the run")
+    height: float | None = Field(None, gt=0.0, description="reference wave height H of mu (m); default "
+                                 "from the run")
+
+
+class _Overtopping(Metric):
+    """Base of the overtopping metrics: ``sphframe analyse``'s statistics over waves n1..n2."""
+
+    def statistics(self, run):
+        from sphframe.analysis.run import RunAnalysisError, analyse_run
+
+        c = self.config
+        key = ("analyse", c.n1, c.n2, c.period, c.height)
+        if key not in run.memo:
+            try:
+                run.memo[key] = analyse_run(run.path, n1=c.n1, n2=c.n2, period=c.period, height=c.height)
+            except RunAnalysisError as exc:
+                run.memo[key] = exc
+        result = run.memo[key]
+        if isinstance(result, Exception):
+            raise MetricUnavailable(str(result))
+        name = _probe(run, c.probe, "overtopping").name
+        ov = next(o for o in result.overtopping if o.probe == name)
+        if ov.stats is None:
+            raise MetricUnavailable(f"{name}: no per-wave statistics ({'; '.join(ov.notes) or 'no waves'})")
+        return ov
+
+
+class MuConfig(_OvertoppingConfig):
+    type: Literal["mu"] = "mu"
+
+
+class Mu(_Overtopping):
+    """Dimensionless mean overtopping mu = Q / (H sqrt(g H)) over waves n1..n2 (-)."""
+
+    type_name = "mu"
+    Config = MuConfig
+
+    def compute(self, run):
+        return self.statistics(run).stats.mu
+
+
+class QConfig(_OvertoppingConfig):
+    type: Literal["q"] = "q"
+
+
+class Q(_Overtopping):
+    """Mean overtopping discharge Q over waves n1..n2 (m^3/s per m)."""
+
+    type_name = "q"
+    Config = QConfig
+    unit = "m^3/s/m"
+
+    def compute(self, run):
+        return self.statistics(run).stats.Q
+
+
+class SigmaConfig(_OvertoppingConfig):
+    type: Literal["sigma"] = "sigma"
+
+
+class Sigma(_Overtopping):
+    """Standard deviation of the per-wave mu_i over waves n1..n2 (-)."""
+
+    type_name = "sigma"
+    Config = SigmaConfig
+
+    def compute(self, run):
+        return self.statistics(run).stats.sigma
+
+
+class SigmaOverMuConfig(_OvertoppingConfig):
+    type: Literal["sigma_over_mu"] = "sigma_over_mu"
+
+
+class SigmaOverMu(_Overtopping):
+    """Coefficient of variation sigma / mu of the per-wave overtopping (-)."""
+
+    type_name = "sigma_over_mu"
+    Config = SigmaOverMuConfig
+
+    def compute(self, run):
+        return self.statistics(run).stats.cv
+
+
+# ---- probes --------------------------------------------------------------------------------------
+class GaugeHeightConfig(MetricConfig):
+    type: Literal["gauge_height"] = "gauge_height"
+    column: str = Field(description="the gauge's column, e.g. eta_x6 (m)")
+    probe: str | None = Field(None, description="probe holding the column; default the one that has it")
+    n1: int = Field(2, ge=1, description="first wave of the mean (1-based) (-)")
+    n2: int = Field(6, ge=1, description="last wave of the mean (inclusive) (-)")
+
+
+class GaugeHeight(Metric):
+    """Mean zero up-crossing wave height at a gauge over waves n1..n2, counted from the wave's
+    arrival as ``sphframe analyse`` does (m)."""
+
+    type_name = "gauge_height"
+    Config = GaugeHeightConfig
+    unit = "m"
+
+    def compute(self, run):
+        from sphframe.analysis.run import _analyse_gauge
+
+        c = self.config
+        probes = [run.probes[c.probe]] if c.probe in run.probes else [
+            p for p in run.probes.values() if c.column in p.columns]
+        if not probes or c.column not in probes[0].columns:
+            raise MetricUnavailable(f"no gauge column {c.column!r} in the run")
+        pr = probes[0]
+        eta = pr.column(c.column)
+        ok = np.isfinite(eta)
+        try:
+            g = _analyse_gauge(pr.name, c.column, pr.t[ok], eta[ok], c.n1, c.n2, None, 1)
+        except ValueError as exc:
+            raise MetricUnavailable(f"gauge {c.column}: {exc}") from None
+        if not np.isfinite(g.mean_height):
+            raise MetricUnavailable(f"gauge {c.column}: no complete wave")
+        return g.mean_height
+
+
+class MaxProbeConfig(MetricConfig):
+    type: Literal["max_pressure"] = "max_pressure"
+    probe: str = Field(description="probe name")
+    column: str = Field("max_pressure", description="the probe's column (Pa for a pressure column)")
+
+
+class MaxPressure(Metric):
+    """Largest value of a probe column over the run, e.g. a wall_force probe's max_pressure (Pa)."""
+
+    type_name = "max_pressure"
+    Config = MaxProbeConfig
+    unit = "Pa"
+
+    def compute(self, run):
+        pr = _probe(run, self.config.probe)
+        if self.config.column not in pr.columns:
+            raise MetricUnavailable(f"probe {pr.name} has no column {self.config.column!r} "
+                                    f"(columns: {pr.columns[1:]})")
+        values = pr.column(self.config.column)
+        if not np.isfinite(values).any():
+            raise MetricUnavailable(f"probe {pr.name}: no finite {self.config.column} sample")
+        return float(np.nanmax(values))
+
+
+class FrontRmsConfig(MetricConfig):
+    type: Literal["front_rms"] = "front_rms"
+    reference: str = Field("koshizuka_oka_1996_front.csv", description="CSV with columns T = t sqrt(2 g / L) "
+                           "and Z = front / L (-): a path or a file of validation/data")
+    length: float = Field(0.146, gt=0.0, description="column width L of the dam break (m)")
+    probe: str = Field("front", description="the front probe")
+    g: float = Field(9.81, gt=0.0, description="gravity for the time scale (m/s^2)")
+
+
+class FrontRms(Metric):
+    """RMS relative error of a dam-break surge front against reference data, at the reference times
+    within the record (-)."""
+
+    type_name = "front_rms"
+    Config = FrontRmsConfig
+
+    def compute(self, run):
+        c = self.config
+        pr = _probe(run, c.probe)
+        try:
+            ref = reference_data(c.reference)
+        except (FileNotFoundError, ValueError, IndexError, KeyError) as exc:
+            raise MetricUnavailable(f"reference {c.reference!r}: {exc}") from None
+        T = pr.t * np.sqrt(2.0 * c.g / c.length)
+        inside = ref["T"] <= T[-1] if T.size else np.zeros(0, bool)
+        if not inside.any():
+            raise MetricUnavailable(f"the record (T <= {T[-1] if T.size else 0:.3g}) holds no reference time")
+        z = np.interp(ref["T"][inside], T, pr.data[:, 1] / c.length)
+        e = z / ref["Z"][inside] - 1.0
+        return float(np.sqrt(np.mean(e**2)))
+
+
+class HydrostaticConfig(MetricConfig):
+    type: Literal["hydrostatic_error"] = "hydrostatic_error"
+
+
+class HydrostaticError(Metric):
+    """L2 relative error of the fluid pressure against rho0 g (surface - y) in the last snapshot,
+    over the particles more than one kernel support away from the fluid's edges (-); the surface is
+    half a spacing above the highest particle."""
+
+    type_name = "hydrostatic_error"
+    Config = HydrostaticConfig
+
+    def compute(self, run):
+        from sphframe.output import open_run
+
+        with open_run(run.path) as f:
+            keys = sorted(f["snapshots"]) if "snapshots" in f else []
+            if not keys:
+                raise MetricUnavailable("the run wrote no snapshot (output.snapshots: false?)")
+            snap = f["snapshots"][keys[-1]]
+            pos, p = snap["pos"][...], snap["pressure"][...]
+            fluid = f["particles/kind"][...] == 0
+        dx, k, rho0 = _attr(run, "dx"), _attr(run, "support"), _attr(run, "rho0")
+        g = float(np.linalg.norm(run.experiment.get("gravity", [0.0, -9.81])))
+        x, y, p = pos[0, fluid], pos[-1, fluid], p[fluid]
+        ok = np.isfinite(x)
+        x, y, p = x[ok], y[ok], p[ok]
+        surface = y.max() + 0.5 * dx
+        inner = (x > x.min() + k) & (x < x.max() - k) & (y > y.min() + k) & (y < surface - k)
+        if not inner.any():
+            raise MetricUnavailable("no fluid particle lies a kernel support inside the water")
+        ref = rho0 * g * (surface - y[inner])
+        return float(np.sqrt(np.mean((p[inner] - ref) ** 2) / np.mean(ref**2)))
+
+
+METRICS = (WallTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, MaxPressure, FrontRms,
+           HydrostaticError)
+
+
+@hookimpl
+def sphframe_register(registry):
+    for cls in METRICS:
+        registry.register(cls)

@@ -1,0 +1,498 @@
+"""Sweeps: many runs of one experiment on Dask, cached by content, resumable, one results table.
+
+A sweep is a base experiment, axes (``grid``: field path -> values; ``methods``: named bundles of
+overrides), ``set`` overrides applied to every point, and metrics (plugins of the ``metric``
+family, computed from each finished run file).  ``run_sweep(spec, out)``:
+
+1. expands the axes into points (the product, or with ``zip`` the axes side by side) and validates
+   each point's experiment in this process: an invalid point is a row with status ``invalid`` and
+   the validation message, the others go on;
+2. keys each point by a hash of its validated experiment (as JSON, output path left out), the
+   versions of sphframe, numba, numpy and of the plugins it uses, and a digest of the source of
+   the code a run executes (``run_key``): the run file is ``<out>/runs/<key>.h5``;
+3. a point whose run file exists (status ``completed``, or ``failed`` -- a blow-up is deterministic
+   -- unless ``retry_failed``) is ``cached``: nothing runs, its metrics are read from the file;
+4. the rest run on Dask (``run_point``, one run per worker at a time): a ``LocalCluster`` of
+   ``workers`` processes with numba pinned to ``threads_per_worker`` threads before it loads, or the
+   cluster at ``scheduler``.  A run writes ``<key>.partial.h5`` and renames it when it ends, so a
+   sweep killed halfway resumes where it was.  A worker that dies is retried once (the scheduler's
+   ``allowed-failures``), then the row is failed with the reason;
+5. ``<out>/results.csv`` (one row per point: the axis values, key, status, source, every metric,
+   wall time, particles, threads, message, notes) is rewritten atomically as rows finish, and one
+   line per finished run is logged with the counts and an ETA.
+
+Metrics are evaluated in this process, on the finished files: a metric added to a sweep that has
+already run is filled in from the cached files without running anything.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import fcntl
+import hashlib
+import itertools
+import json
+import math
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from .config import ExperimentError, apply_override, format_errors, read_file, validate
+
+#: modules whose source decides what a run computes (with the plugins it uses): part of the run key
+_RUN_MODULES = ("config", "context", "engine", "flume", "interfaces", "neighbours", "output", "particles",
+                "registry", "scene", "simulation")
+
+
+class SweepSpec(BaseModel):
+    """A sweep file (YAML/TOML) or the same built from the command line."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    experiment: str | dict = Field(description="the base experiment: a file (relative to the sweep "
+                                   "file) or the experiment itself as a mapping")
+    set: list[str] = Field(default_factory=list, description="PATH=VALUE overrides applied to every point")
+    grid: dict[str, list[Any]] = Field(default_factory=dict, description="axes: field path -> values "
+                                       "(in the field's unit), e.g. {dx: [0.02, 0.01]}")
+    methods: dict[str, list[str]] = Field(default_factory=dict, description="an axis `method`: name -> "
+                                          "PATH=VALUE overrides, e.g. {paper: [], dbc: [boundary.type=dynamic]}")
+    zip: bool = Field(False, description="pair the axes value by value (equal lengths) instead of "
+                      "running every combination")
+    metrics: list[str | dict] = Field(default_factory=list, description="metric plugins by type, or "
+                                      "{type: ..., name: ..., option: value} (see `sphframe plugins`)")
+    workers: int = Field(2, ge=1, le=1024, description="local cluster: worker processes, one run each at a time (-)")
+    threads_per_worker: int = Field(1, ge=1, le=1024, description="numba threads of each run (-)")
+    scheduler: str | None = Field(None, description="address of a running Dask scheduler "
+                                  "(tcp://host:8786) instead of a local cluster")
+    retry_failed: bool = Field(False, description="run again the points whose cached run blew up")
+
+
+@dataclass
+class Point:
+    index: int
+    values: dict[str, Any]  # axis label -> value (the method's name on the method axis)
+    overrides: list[str]
+    experiment: Any = None  # the validated experiment, or None when invalid
+    key: str = ""
+    error: str = ""
+
+    def label(self) -> str:
+        return " ".join(f"{k}={v}" for k, v in self.values.items()) or "base"
+
+
+@dataclass
+class SweepResult:
+    rows: list[dict]
+    csv: Path
+    counts: dict = field(default_factory=dict)
+
+
+# ---- the spec ------------------------------------------------------------------------------------
+def load_sweep(path: str | Path) -> tuple[SweepSpec, Path]:
+    """A sweep file and the folder its relative paths start from."""
+    data = read_file(path)
+    try:
+        return SweepSpec.model_validate(data), Path(path).resolve().parent
+    except ValidationError as exc:
+        raise ExperimentError(format_errors(exc, f"sweep {path}")) from None
+
+
+def is_sweep_file(path: str | Path) -> bool:
+    try:
+        data = read_file(path)
+    except ExperimentError:
+        return False
+    return "experiment" in data and "scene" not in data
+
+
+def build_metrics(configs, registry=None):
+    """Metric plugin instances from type names or mappings; one clear error per bad entry."""
+    from .registry import PluginError, get_registry
+
+    registry = registry or get_registry()
+    metrics = []
+    for k, item in enumerate(configs):
+        data = {"type": item} if isinstance(item, str) else dict(item)
+        try:
+            cls = registry.get("metric", str(data.get("type")))
+            metrics.append(cls(cls.Config.model_validate(data)))
+        except PluginError as exc:
+            raise ExperimentError(f"metrics.{k}: {exc} (see `sphframe plugins`)") from None
+        except ValidationError as exc:
+            raise ExperimentError(format_errors(exc, f"metrics.{k} ({data['type']})")) from None
+    names = [m.name for m in metrics]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ExperimentError(f"metrics: column names repeat: {dup}; give each a `name:`")
+    return metrics
+
+
+def expand(spec: SweepSpec) -> list[Point]:
+    """The sweep's points, in order: the method axis first, then the grid axes as given."""
+    axes = []
+    if spec.methods:
+        axes.append(("method", [(name, list(ovs)) for name, ovs in spec.methods.items()]))
+    for path, values in spec.grid.items():
+        if not values:
+            raise ExperimentError(f"grid.{path}: give at least one value")
+        axes.append((path, [(v, [f"{path}={json.dumps(v)}"]) for v in values]))
+    if spec.zip and len({len(v) for _, v in axes}) > 1:
+        sizes = {label: len(v) for label, v in axes}
+        raise ExperimentError(f"zip: every axis needs the same number of values, got {sizes}")
+    combos = zip(*(v for _, v in axes)) if spec.zip else itertools.product(*(v for _, v in axes))
+    points = []
+    for k, combo in enumerate(combos):
+        values = {label: value for (label, _), (value, _) in zip(axes, combo)}
+        overrides = list(spec.set) + [o for _, ovs in combo for o in ovs]
+        points.append(Point(k, values, overrides))
+    return points
+
+
+def prepare(points: list[Point], spec: SweepSpec, base_dir: Path, registry=None) -> None:
+    """Validate each point's experiment and key it; an invalid point keeps its message."""
+    from .registry import get_registry
+
+    registry = registry or get_registry()
+    if isinstance(spec.experiment, str):
+        source = Path(spec.experiment) if Path(spec.experiment).is_absolute() else base_dir / spec.experiment
+        base = read_file(source)
+    else:
+        source, base = None, spec.experiment
+    for p in points:
+        data = copy.deepcopy(base)
+        try:
+            for o in p.overrides:
+                apply_override(data, o)
+            p.experiment = validate(data, f"point {p.index} ({p.label()})", registry)
+        except ExperimentError as exc:
+            p.error = str(exc)
+            continue
+        p.experiment._source_path = source
+        p.key = run_key(p.experiment, registry)
+
+
+# ---- identity ------------------------------------------------------------------------------------
+def _file_digest(paths) -> str:
+    digest = hashlib.sha256()
+    for path in sorted(set(paths)):
+        with open(path, "rb") as f:
+            digest.update(f.read())
+    return digest.hexdigest()
+
+
+def _plugins_used(exp) -> list[tuple[str, Any]]:
+    used = [(f, getattr(exp, f)) for f in ("kernel", "viscosity", "boundary", "integrator")]
+    used += [("wavemaker", c) for c in exp.wavemakers] + [("probe", c) for c in exp.probes]
+    return used
+
+
+def run_key(exp, registry) -> str:
+    """Content hash of a run: the validated experiment (output path and overwrite flag left out),
+    the versions of sphframe, numba, numpy and of each plugin the experiment uses, and a digest of
+    the source files a run executes (sphframe's core and those plugins' modules)."""
+    import inspect
+    import sys
+    from importlib import metadata
+
+    from . import __version__
+
+    data = exp.model_dump(mode="json")
+    data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
+    versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
+    files = [Path(__file__).with_name(f"{m}.py") for m in _RUN_MODULES]
+    for family, cfg in _plugins_used(exp):
+        info = registry.plugins[family][cfg.type]
+        versions[f"{family}:{cfg.type}"] = info.source
+        module = sys.modules.get(info.cls.__module__)
+        src = inspect.getsourcefile(module) if module is not None else None
+        if src:
+            files.append(Path(src))
+    blob = json.dumps({"experiment": data, "versions": versions, "code": _file_digest(files)},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+# ---- one run (on a worker) -----------------------------------------------------------------------
+def run_point(experiment: dict, path: str, threads: int) -> dict:
+    """Run one validated experiment (as JSON) into ``path`` (written as ``.partial.h5``, renamed at
+    the end); returns ``{status, message}``.  Runs on a Dask worker."""
+    import numba
+
+    numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    from .simulation import Simulation, SimulationError
+
+    final = Path(path)
+    partial = final.with_name(final.stem + ".partial.h5")
+    try:
+        sim = Simulation(validate(experiment, f"run {final.stem}"), output_path=partial, overwrite=True)
+    except ExperimentError as exc:
+        return {"status": "invalid", "message": str(exc)}
+    try:
+        sim.run()
+    except SimulationError:
+        pass  # the file says what failed, where and when
+    except Exception as exc:  # not a property of the point: nothing is cached, a rerun tries again
+        return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+    os.replace(partial, final)
+    return {"status": "done", "message": ""}
+
+
+# ---- the results table ---------------------------------------------------------------------------
+_RUN_FIELDS = ("wall_s", "first_step_s", "particles", "fluid", "steps", "threads")
+
+
+def describe_run(path: Path, metrics) -> dict:
+    """Status, cost and metric values of a finished run file (NaN and a note for each metric that
+    cannot be computed)."""
+    from .analysis.run import RunAnalysisError, read_run
+    from .interfaces import MetricUnavailable
+
+    try:
+        run = read_run(path)
+    except RunAnalysisError as exc:
+        return {"status": "error", "message": str(exc)}
+    a = run.attrs
+    row = {"status": str(a.get("status", "unknown")), "message": str(a.get("message", "")),
+           "wall_s": a.get("wall_time"), "first_step_s": a.get("first_step_wall"),
+           "particles": a.get("n_particles"), "fluid": a.get("n_fluid"), "steps": a.get("steps"),
+           "threads": a.get("threads")}
+    notes = []
+    for m in metrics:
+        try:
+            row[m.name] = m.evaluate(run)
+        except MetricUnavailable as exc:
+            row[m.name], _ = math.nan, notes.append(f"{m.name}: {exc}")
+        except Exception as exc:  # a metric's bug must not lose the row
+            row[m.name], _ = math.nan, notes.append(f"{m.name}: {type(exc).__name__}: {exc}")
+    row["notes"] = "; ".join(notes)
+    return row
+
+
+def _columns(points, metrics) -> list[str]:
+    axes = list(points[0].values) if points else []
+    return (["point", *axes, "key", "status", "source", *[m.name for m in metrics], *_RUN_FIELDS,
+             "message", "notes"])
+
+
+def write_table(path: Path, rows: list[dict], columns: list[str]) -> None:
+    """Write the results CSV aside and rename it over the old one (never half a table)."""
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def _lock(out: Path):
+    """One sweep at a time per folder (the lock goes with the process, also when it is killed)."""
+    f = open(out / ".sweep.lock", "a+")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.close()
+        raise ExperimentError(f"{out} is in use by another sweep: wait for it or give another --out") from None
+    return f
+
+
+# ---- Dask ----------------------------------------------------------------------------------------
+class _Cluster:
+    """A Dask client on a LocalCluster (numba pinned in each worker before it loads) or on the
+    scheduler at ``address``; a worker that dies is retried once."""
+
+    def __init__(self, workers: int, threads: int, address: str | None = None):
+        import logging
+
+        import dask
+        from distributed import Client, LocalCluster
+
+        self.cluster = None
+        with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+            if address:
+                self.client = Client(address)
+            else:
+                self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                            host="127.0.0.1", dashboard_address=None,
+                                            silence_logs=logging.ERROR,
+                                            env={"NUMBA_NUM_THREADS": str(threads)})
+                self.client = Client(self.cluster)
+
+    def close(self):
+        self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+
+
+def _submit(client, points, runs: Path, threads: int):
+    """One Dask task per distinct run key (points with the same experiment share their run)."""
+    futures: dict = {}
+    by_key: dict[str, list[Point]] = {}
+    for p in points:
+        by_key.setdefault(p.key, []).append(p)
+    for key, same in by_key.items():
+        fut = client.submit(run_point, same[0].experiment.model_dump(mode="json"), str(runs / f"{key}.h5"),
+                            threads, key=f"sphframe-run-{key}", pure=False)
+        futures[fut] = same
+    return futures
+
+
+def _outcome(fut) -> dict:
+    from distributed import KilledWorker
+
+    try:
+        return fut.result()
+    except KilledWorker as exc:
+        last = getattr(exc.last_worker, "address", exc.last_worker)
+        return {"status": "error", "message": f"the worker running it died {exc.allowed_failures + 1} times "
+                f"(killed, or out of memory; the last was {last})"}
+    except Exception as exc:  # a lost scheduler, a task that could not be sent, ...
+        return {"status": "error", "message": f"the run could not complete on the cluster: "
+                f"{type(exc).__name__}: {exc}"}
+
+
+# ---- the sweep -----------------------------------------------------------------------------------
+def _is_cached(path: Path, retry_failed: bool) -> bool:
+    if not path.exists():
+        return False
+    from .output import open_run
+
+    try:
+        with open_run(path) as f:
+            status = str(f.attrs.get("status", ""))
+    except OSError:
+        return False
+    return status == "completed" or (status == "failed" and not retry_failed)
+
+
+def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=print,
+              quiet: bool = False, registry=None) -> SweepResult:
+    """Run (or resume) a sweep into folder ``out``; see the module docstring."""
+    out = Path(out)
+    runs = out / "runs"
+    try:
+        runs.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ExperimentError(f"--out {out}: cannot create the sweep folder ({exc.strerror})") from None
+    lock = _lock(out)
+    try:
+        metrics = build_metrics(spec.metrics, registry)
+        points = expand(spec)
+        prepare(points, spec, Path(base_dir), registry)
+        return _execute(spec, points, metrics, out, log if not quiet else (lambda *a: None))
+    finally:
+        lock.close()
+
+
+def _execute(spec, points, metrics, out: Path, log) -> SweepResult:
+    runs, table = out / "runs", out / "results.csv"
+    columns = _columns(points, metrics)
+    (out / "sweep.json").write_text(spec.model_dump_json(indent=1) + "\n")
+    rows, todo = [], []
+    for p in points:
+        row = {"point": p.index, **p.values, "key": p.key}
+        if p.experiment is None:
+            row.update(status="invalid", source="", message=p.error)
+        elif _is_cached(runs / f"{p.key}.h5", spec.retry_failed):
+            row.update(describe_run(runs / f"{p.key}.h5", metrics), source="cached")
+        else:
+            row.update(status="pending", source="")
+            todo.append(p)
+        rows.append(row)
+    write_table(table, rows, columns)
+    cached = sum(r["source"] == "cached" for r in rows)
+    log(f"sweep {out}: {len(points)} points, {cached} cached, {len(points) - cached - len(todo)} invalid, "
+        f"{len(todo)} to run")
+    for r in rows:
+        if r["status"] == "invalid":
+            log(f"  point {r['point']}: invalid: {r['message'].splitlines()[-1].strip()}")
+    if todo:
+        _run_on_dask(spec, todo, rows, metrics, runs, log, lambda: write_table(table, rows, columns))
+    counts = {"points": len(points), "ran": sum(r["source"] == "ran" for r in rows), "cached": cached,
+              "failed": sum(r["status"] != "completed" for r in rows)}
+    log(f"sweep done: {counts['points']} points: {counts['ran']} ran, {counts['cached']} cached, "
+        f"{counts['failed']} failed or invalid; results {table}")
+    return SweepResult(rows, table, counts)
+
+
+def _run_on_dask(spec, todo, rows, metrics, runs: Path, log, save):
+    from distributed import as_completed
+
+    cluster = _Cluster(spec.workers, spec.threads_per_worker, spec.scheduler)
+    try:
+        slots = spec.workers if spec.scheduler is None else max(1, len(cluster.client.nthreads()))
+        t0, done = time.perf_counter(), 0
+        futures = _submit(cluster.client, todo, runs, spec.threads_per_worker)
+        for fut in as_completed(futures):
+            outcome = _outcome(fut)
+            for p in futures[fut]:
+                row = rows[p.index]
+                if outcome["status"] == "done":
+                    row.update(describe_run(runs / f"{p.key}.h5", metrics), source="ran")
+                else:
+                    row.update(status=outcome["status"], message=outcome["message"], source="ran")
+            done += 1
+            save()
+            eta = (time.perf_counter() - t0) / done * (len(futures) - done)
+            for p in futures[fut]:
+                log(_line(rows, rows[p.index], p, metrics, len(futures) - done, eta, slots))
+    finally:
+        cluster.close()
+
+
+def _line(rows, row, p, metrics, left, eta, slots) -> str:
+    vals = " ".join(f"{m.name}={_fmt(row.get(m.name))}" for m in metrics)
+    wall = row.get("wall_s")
+    cost = f"{float(wall):.1f} s" if wall not in (None, "") else "-"
+    finished = sum(r["status"] != "pending" for r in rows)
+    text = f"[{finished}/{len(rows)}] {p.label()}: {row['status']} {cost} {vals}"
+    if row["status"] != "completed" and row.get("message"):
+        text += f" | {str(row['message']).splitlines()[-1][:160]}"
+    return text + f" | {left} left, ETA {fmt_duration(eta)} on {slots} workers"
+
+
+def fmt_duration(s: float) -> str:
+    """Seconds as m:ss or h:mm:ss ('--' when unknown)."""
+    if s != s or s == float("inf"):
+        return "--"
+    h, rem = divmod(int(round(s)), 3600)
+    m, sec = divmod(rem, 60)
+    return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
+
+
+def _fmt(v) -> str:
+    try:
+        return f"{float(v):.4g}"
+    except (TypeError, ValueError):
+        return "-"
+
+
+# ---- command-line helpers ------------------------------------------------------------------------
+def parse_axis(text: str) -> tuple[str, list]:
+    """``PATH=V1,V2,...`` (values parsed as YAML)."""
+    path, sep, raw = text.partition("=")
+    if not sep or not path.strip() or not raw.strip():
+        raise ExperimentError(f"--grid {text!r}: expected PATH=V1,V2,... (e.g. dx=0.02,0.01)")
+    try:
+        return path.strip(), [yaml.safe_load(v) for v in raw.split(",")]
+    except yaml.YAMLError as exc:
+        raise ExperimentError(f"--grid {path}: cannot parse {raw!r}: {exc}") from None
+
+
+def parse_metric(text: str) -> dict:
+    """``NAME`` or ``NAME:option=value,option=value`` (values parsed as YAML)."""
+    name, _, rest = text.partition(":")
+    out: dict = {"type": name.strip()}
+    for item in filter(None, (s.strip() for s in rest.split(","))):
+        key, sep, raw = item.partition("=")
+        if not sep:
+            raise ExperimentError(f"--metric {text!r}: expected NAME:option=value,...")
+        out[key.strip()] = yaml.safe_load(raw)
+    return out

@@ -1,0 +1,192 @@
+"""Sweeps on Dask: points, keys, metrics, caching, invalid points, a killed worker, concurrent
+compilation of one loop in two workers (loopback only: LocalClusters of 2 worker processes)."""
+import csv
+import os
+import random
+import signal
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from sphframe.config import ExperimentError
+from sphframe.sweep import SweepSpec, _Cluster, _outcome, expand, parse_axis, parse_metric, prepare, run_sweep
+
+DAM = str(ROOT / "examples" / "dam_break_2d.yaml")
+TINY = ["dx=0.0073", "time.end=0.03", "time.output_interval=0.03"]  # 800 fluid particles, ~0.5 s a run
+
+
+def spec(**kw):
+    return SweepSpec(**{"experiment": DAM, "set": TINY, "workers": 2, **kw})
+
+
+def read_table(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+# ---- points and keys (no cluster) ------------------------------------------------------------------
+def test_grid_zip_and_method_axes_expand_in_order():
+    s = spec(grid={"integrator.cfl": [0.2, 0.3], "dx": [0.01, 0.0073]}, methods={"a": [], "b": ["xsph_epsilon=0.5"]})
+    points = expand(s)
+    assert len(points) == 8
+    assert points[0].values == {"method": "a", "integrator.cfl": 0.2, "dx": 0.01}
+    assert points[-1].values == {"method": "b", "integrator.cfl": 0.3, "dx": 0.0073}
+    assert points[-1].overrides == TINY + ["xsph_epsilon=0.5", "integrator.cfl=0.3", "dx=0.0073"]
+    zipped = expand(spec(grid={"integrator.cfl": [0.2, 0.3], "dx": [0.01, 0.0073]}, zip=True))
+    assert [p.values for p in zipped] == [{"integrator.cfl": 0.2, "dx": 0.01}, {"integrator.cfl": 0.3, "dx": 0.0073}]
+    with pytest.raises(ExperimentError, match="same number of values"):
+        expand(spec(grid={"integrator.cfl": [0.2, 0.3], "dx": [0.01]}, zip=True))
+
+
+def test_run_key_follows_the_physics_not_the_output_path():
+    s = spec(grid={"integrator.cfl": [0.2, 0.2, 0.3]},
+             set=TINY + ["output.path=/somewhere/else.h5", "output.overwrite=false"])
+    points = expand(s)
+    prepare(points, s, ".")
+    other = expand(spec(grid={"integrator.cfl": [0.2]}))
+    prepare(other, spec(), ".")
+    assert len(points[0].key) == 16
+    assert points[0].key == points[1].key == other[0].key  # output settings are not part of the run
+    assert points[2].key != points[0].key
+
+
+def test_invalid_points_and_bad_metrics_are_reported_not_raised():
+    s = spec(grid={"integrator.cfl": [0.2, -1.0]})
+    points = expand(s)
+    prepare(points, s, ".")
+    assert points[0].error == "" and points[1].experiment is None
+    assert "integrator.cfl" in points[1].error and "greater than 0" in points[1].error
+    assert parse_axis("dx=0.02,0.01") == ("dx", [0.02, 0.01])
+    assert parse_metric("gauge_height:column=eta_x6,n1=3") == {"type": "gauge_height", "column": "eta_x6", "n1": 3}
+    from sphframe.sweep import build_metrics
+
+    with pytest.raises(ExperimentError, match="unknown metric type 'nope'"):
+        build_metrics(["nope"])
+    with pytest.raises(ExperimentError, match="column"):
+        build_metrics([{"type": "gauge_height"}])  # its column is required
+    with pytest.raises(ExperimentError, match="repeat"):
+        build_metrics(["mu", {"type": "q", "name": "mu"}])
+
+
+def test_a_worker_that_died_twice_is_a_failed_row_with_the_reason():
+    from types import SimpleNamespace
+
+    from distributed import KilledWorker
+
+    class Dead:
+        def result(self):
+            raise KilledWorker("sphframe-run-x", SimpleNamespace(address="tcp://127.0.0.1:1"), 1)
+
+    out = _outcome(Dead())
+    assert out["status"] == "error" and "died 2 times" in out["message"] and "127.0.0.1:1" in out["message"]
+
+
+# ---- on a LocalCluster ---------------------------------------------------------------------------
+def test_four_point_sweep_then_all_cached(tmp_path, capsys):
+    """The README's path: the command line on its own LocalCluster of 2 worker processes."""
+    from sphframe.cli import main
+
+    out = tmp_path / "sw"
+    args = ["sweep", DAM, *sum((["--set", s] for s in TINY), []), "--grid", "integrator.cfl=0.2,0.3",
+            "--grid", "xsph_epsilon=0,0.1", "--metric", "front_rms", "--metric", "wall_time", "--metric", "n_lost",
+            "--metric", "mu", "--workers", "2", "--threads-per-worker", "1", "--out", str(out)]
+    assert main(args) == 0
+    printed = capsys.readouterr().out
+    rows = read_table(out / "results.csv")
+    assert len(rows) == 4 and {r["status"] for r in rows} == {"completed"}
+    assert {(r["integrator.cfl"], r["xsph_epsilon"]) for r in rows} == {(a, b) for a in ("0.2", "0.3") for b in ("0", "0.1")}
+    for r in rows:
+        assert 0.0 < float(r["front_rms"]) < 0.5 and float(r["n_lost"]) == 0 and float(r["wall_time"]) > 0
+        assert r["threads"] == "1" and int(r["particles"]) > 800 and r["source"] == "ran"
+        assert np.isnan(float(r["mu"])) and "overtopping" in r["notes"]  # no overtopping probe: NaN + reason
+    assert printed.count("completed") == 4 and "[4/4]" in printed
+    files = sorted((out / "runs").glob("*.h5"))
+    assert len(files) == 4 and not list((out / "runs").glob("*.partial.h5"))
+    stamps = [f.stat().st_mtime_ns for f in files]
+
+    assert main(args) == 0  # the same sweep again runs nothing
+    printed = capsys.readouterr().out
+    assert "4 cached" in printed and "0 ran" in printed
+    assert [f.stat().st_mtime_ns for f in sorted((out / "runs").glob("*.h5"))] == stamps
+    again = read_table(out / "results.csv")
+    assert [r["source"] for r in again] == ["cached"] * 4
+    assert [r["front_rms"] for r in again] == [r["front_rms"] for r in rows]
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    c = _Cluster(workers=2, threads=1)
+    yield c
+    c.close()
+
+
+def test_workers_pin_numba_before_it_loads(cluster):
+    def threads():
+        import numba
+
+        return numba.config.NUMBA_NUM_THREADS
+
+    assert set(cluster.client.run(threads).values()) == {1}  # the machine has more cores than that
+
+
+def test_one_invalid_point_leaves_three_good_rows(tmp_path, cluster):
+    s = spec(grid={"integrator.cfl": [0.2, 0.25, -1.0, 0.3]}, metrics=["front_rms"],
+             scheduler=cluster.client.scheduler.address)
+    lines = []
+    result = run_sweep(s, tmp_path / "sw", log=lines.append)
+    rows = read_table(result.csv)
+    assert [r["status"] for r in rows] == ["completed", "completed", "invalid", "completed"]
+    assert "integrator.cfl" in rows[2]["message"] and "greater than 0" in rows[2]["message"]
+    assert all(float(r["front_rms"]) > 0 for r in rows if r["status"] == "completed")
+    assert any("point 2: invalid" in line for line in lines)
+    assert result.counts == {"points": 4, "ran": 3, "cached": 0, "failed": 1}
+
+
+def test_a_killed_worker_is_retried_and_every_row_ends_done(tmp_path, cluster):
+    s = spec(grid={"integrator.cfl": [0.2, 0.21, 0.22]}, set=["dx=0.0073", "time.end=0.25", "time.output_interval=0.25"],
+             scheduler=cluster.client.scheduler.address)
+    out = tmp_path / "sw"
+    result = {}
+    runner = threading.Thread(target=lambda: result.update(r=run_sweep(s, out, log=lambda *a: None)))
+    runner.start()
+    deadline = time.time() + 120
+    while not list((out / "runs").glob("*.partial.h5")) and time.time() < deadline:
+        time.sleep(0.05)
+    assert list((out / "runs").glob("*.partial.h5")), "no run started"
+    time.sleep(0.5)
+    pid = sorted(cluster.client.run(os.getpid).values())[0]
+    os.kill(pid, signal.SIGKILL)
+    runner.join(timeout=300)
+    assert not runner.is_alive()
+    rows = read_table(result["r"].csv)
+    assert len(rows) == 3
+    assert [r["status"] for r in rows] == ["completed"] * 3, rows  # the killed run was retried once
+
+
+def test_two_workers_compiling_one_loop_at_once_give_correct_results(tmp_path, cluster):
+    """Both workers compile the same new loop at the same moment (a sound speed no other run used:
+    the engine's disk cache misses) and write the same cache entry; both results and a run in
+    this process that loads that entry are identical bit for bit."""
+    from sphframe.config import load_experiment
+    from sphframe.output import read_snapshots
+    from sphframe.simulation import Simulation
+
+    c0 = f"sound_speed={30.0 + random.random():.12f}"
+    s = spec(grid={"name": ["a", "b"]}, set=TINY + [c0], scheduler=cluster.client.scheduler.address)
+    result = run_sweep(s, tmp_path / "sw", log=lambda *a: None)
+    rows = result.rows
+    assert [r["status"] for r in rows] == ["completed", "completed"]
+    assert rows[0]["first_step_s"] > 1.0 and rows[1]["first_step_s"] > 1.0  # both compiled
+    here = Simulation(load_experiment(DAM, TINY + [c0, "name=c"]), output_path=tmp_path / "c.h5")
+    here.run()
+    finals = []
+    for path in [tmp_path / "sw" / "runs" / f"{r['key']}.h5" for r in rows] + [tmp_path / "c.h5"]:
+        *_, (t, snap) = read_snapshots(path)
+        finals.append((t, snap["pos"], snap["vel"], snap["rho"]))
+    for other in finals[1:]:
+        assert other[0] == finals[0][0]
+        for a, b in zip(other[1:], finals[0][1:]):
+            assert np.array_equal(a, b)
