@@ -199,6 +199,19 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_converge(args) -> int:
+    from .converge import ladder, report, run_convergence
+
+    spec, base = sweep_spec_from_args(args)
+    if "dx" in spec.grid:
+        raise ExperimentError("converge: dx is the convergence axis: give it with --dx, not --grid")
+    spec.grid["dx"] = ladder(args.dx, args.start, args.ratio, args.levels)
+    summary = run_convergence(spec, args.out, tolerance=args.tolerance, base_dir=base, quiet=args.quiet)
+    print(report(summary, args.tolerance))
+    print(f"tables: {args.out}/convergence.csv, {args.out}/convergence_summary.csv")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
@@ -294,6 +307,30 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--retry-failed", action="store_true", help="rerun points whose cached run blew up")
     sw.add_argument("--quiet", "-q", action="store_true", help="no line per run, only the summary")
     sw.set_defaults(func=cmd_sweep)
+    cv = sub.add_parser("converge", help="convergence advisor: GCI over particle spacings, the coarsest "
+                        "adequate dx", description="Runs EXP at each dx (a sweep: cached, resumable), then per "
+                        "metric the apparent order, Richardson extrapolation and Grid Convergence Index "
+                        "(Celik et al. 2008) from the three finest levels, and the coarsest dx whose value "
+                        "is within --tolerance of the extrapolated one, with its wall-time saving.")
+    cv.add_argument("experiment", help="experiment file, or sweep file (YAML/TOML with `experiment:`)")
+    cv.add_argument("--metric", action="append", default=[], metavar="NAME[:OPTION=VALUE,...]",
+                    help="metric plugin(s) to assess, e.g. --metric mu")
+    cv.add_argument("--dx", type=float, nargs="+", default=None, metavar="D", help="particle spacings (m)")
+    cv.add_argument("--start", type=float, default=None, help="coarsest spacing (m) of a geometric ladder")
+    cv.add_argument("--ratio", type=float, default=None, help="refinement ratio between levels (> 1; Celik: >= 1.3)")
+    cv.add_argument("--levels", type=int, default=None, help="number of levels (>= 3)")
+    cv.add_argument("--tolerance", type=float, default=0.05,
+                    help="relative distance to the extrapolated value that is good enough (default 0.05)")
+    cv.add_argument("--method", action="append", default=[], metavar="NAME[:PATH=VALUE,...]",
+                    help="assess each of several methods (presets or overrides)")
+    cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override for every run")
+    cv.add_argument("--out", "-o", default="converge", help="folder (default ./converge)")
+    cv.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
+    cv.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
+                    help="numba threads per run (default 1)")
+    cv.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler")
+    cv.add_argument("--quiet", "-q", action="store_true", help="no line per run")
+    cv.set_defaults(func=cmd_converge, grid=[], zip=False, retry_failed=False)
     return p
 
 
