@@ -8,11 +8,12 @@ tolerance of the extrapolated one, with what it saves in wall time against the f
 
 * ``runs/``, ``results.csv`` -- the sweep (cached: levels that already ran are reused, so adding a
   finer level runs only that one);
-* ``convergence.csv`` -- one row per metric, method and level: dx, value, wall time;
-* ``convergence_summary.csv`` -- one row per metric and method: the kind of sequence, p, the
+* ``convergence.csv`` -- one row per metric, combination of the other axes (method, variants) and
+  level: dx, value, wall time;
+* ``convergence_summary.csv`` -- one row per metric and combination: the kind of sequence, p, the
   extrapolated value, the GCI (relative) and band (absolute), the recommended dx, its deviation and
   wall-time saving, and a note;
-* ``convergence_<metric>[_<method>].png`` -- the metric against dx with the extrapolated value and
+* ``convergence_<metric>[_<axis values>].png`` -- the metric against dx with the extrapolated value and
   the band, and the wall time per level.
 
 Wall times leave out each run's first step (the one-off compilation of a new loop).
@@ -47,27 +48,29 @@ def ladder(dx=None, start=None, ratio=None, levels=None) -> list[float]:
 class Series:
     metric: str
     unit: str
-    method: str
+    group: dict  # the other axes' values (method, variants, grid axes other than dx)
     dx: list
     values: list
     walls: list
     rows: list  # the sweep rows behind it
 
     def tag(self) -> str:
-        return self.metric + (f"_{self.method}" if self.method else "")
+        return "_".join([self.metric, *(str(v) for v in self.group.values())])
 
 
-def series_of(rows, metrics, methods) -> list[Series]:
-    """Per metric and method, the levels whose run completed with a finite value."""
+def series_of(rows, metrics, axes) -> list[Series]:
+    """Per metric and combination of the other axes, the levels whose run completed with a finite
+    value, coarse to fine."""
+    groups = list(dict.fromkeys(tuple(r.get(a) for a in axes) for r in rows))
     out = []
     for m in metrics:
-        for method in methods or [""]:
-            sel = [r for r in rows if r.get("method", "") == method and r["status"] == "completed"
+        for g in groups:
+            sel = [r for r in rows if tuple(r.get(a) for a in axes) == g and r["status"] == "completed"
                    and _finite(r.get(m.name))]
             sel.sort(key=lambda r: -float(r["dx"]))
             walls = [max(float(r["wall_s"]) - float(r.get("first_step_s") or 0.0), 1e-3) for r in sel]
-            out.append(Series(m.name, m.unit, method, [float(r["dx"]) for r in sel], [float(r[m.name]) for r in sel],
-                              walls, sel))
+            out.append(Series(m.name, m.unit, dict(zip(axes, g)), [float(r["dx"]) for r in sel],
+                              [float(r[m.name]) for r in sel], walls, sel))
     return out
 
 
@@ -80,7 +83,7 @@ def _finite(v) -> bool:
 
 def assess(series: Series, tolerance: float, out: Path) -> dict:
     """GCI, advice and chart of one series; a summary row (with the reason when it has < 3 levels)."""
-    row = {"metric": series.metric, "method": series.method, "levels": len(series.dx)}
+    row = {"metric": series.metric, **series.group, "levels": len(series.dx)}
     if len(series.dx) < 3:
         row["note"] = (f"only {len(series.dx)} level(s) completed with a finite value: need 3 "
                        "(see results.csv for why the others are missing)")
@@ -119,8 +122,9 @@ def run_convergence(spec, out: Path, tolerance: float = 0.05, base_dir=".", log=
     out = Path(out)
     result = run_sweep(spec, out, base_dir=base_dir, log=log, quiet=quiet)
     metrics = build_metrics(spec.metrics)
-    all_series = series_of(result.rows, metrics, list(spec.methods))
-    levels = [dict(metric=s.metric, method=s.method, dx=dx, particles=r.get("particles"), value=v, wall_s=w,
+    axes = [a for a in result.rows[0] if a not in ("point", "dx") and a in _axis_labels(spec)]
+    all_series = series_of(result.rows, metrics, axes)
+    levels = [dict(metric=s.metric, **s.group, dx=dx, particles=r.get("particles"), value=v, wall_s=w,
                    threads=r.get("threads"), key=r["key"])
               for s in all_series for dx, v, w, r in zip(s.dx, s.values, s.walls, s.rows)]
     summary = [assess(s, tolerance, out) for s in all_series]
@@ -130,10 +134,20 @@ def run_convergence(spec, out: Path, tolerance: float = 0.05, base_dir=".", log=
     return summary
 
 
+def _axis_labels(spec) -> set:
+    return ({"method"} if spec.methods else set()) | set(spec.variants) | set(spec.grid)
+
+
+_SUMMARY = {"metric", "levels", "kind", "p", "phi_fine", "phi_ext", "gci_fine", "band", "p_triples",
+            "recommended_dx", "recommended_value", "deviation", "wall_recommended_s", "wall_finest_s", "saving",
+            "note", "chart"}
+
+
 def report(summary: list[dict], tolerance: float) -> str:
     lines = []
     for r in summary:
-        head = f"{r['metric']}" + (f" ({r['method']})" if r["method"] else "")
+        group = ", ".join(f"{k}={v}" for k, v in r.items() if k not in _SUMMARY)
+        head = r["metric"] + (f" ({group})" if group else "")
         if "kind" not in r:
             lines.append(f"{head}: {r['note']}")
             continue

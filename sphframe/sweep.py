@@ -9,7 +9,7 @@ family, computed from each finished run file).  ``run_sweep(spec, out)``:
    the validation message, the others go on;
 2. keys each point by a hash of its validated experiment (as JSON, output path left out), the
    versions of sphframe, numba, numpy and of the plugins it uses, and a digest of the source of
-   the code a run executes (``run_key``): the run file is ``<out>/runs/<key>.h5``;
+   the code that decides what a run computes (``run_key``): the run file is ``<out>/runs/<key>.h5``;
 3. a point whose run file exists (status ``completed``, or ``failed`` -- a blow-up is deterministic
    -- unless ``retry_failed``) is ``cached``: nothing runs, its metrics are read from the file;
 4. the rest run on Dask (``run_point``, one run per worker at a time): a ``LocalCluster`` of
@@ -45,8 +45,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from .config import ExperimentError, apply_override, format_errors, read_file, validate
 
 #: modules whose source decides what a run computes (with the plugins it uses): part of the run key
-_RUN_MODULES = ("config", "context", "engine", "flume", "interfaces", "neighbours", "output", "particles",
-                "registry", "scene", "simulation")
+_RUN_MODULES = ("context", "engine", "flume", "interfaces", "neighbours", "particles", "scene", "simulation")
 
 
 class SweepSpec(BaseModel):
@@ -61,6 +60,9 @@ class SweepSpec(BaseModel):
                                        "(in the field's unit), e.g. {dx: [0.02, 0.01]}")
     methods: dict[str, list[str]] = Field(default_factory=dict, description="an axis `method`: name -> "
                                           "PATH=VALUE overrides, e.g. {paper: [], dbc: [boundary.type=dynamic]}")
+    variants: dict[str, dict[str, list[str]]] = Field(default_factory=dict, description="more axes of "
+                                                      "named override bundles: axis -> {name: [PATH=VALUE, ...]}, "
+                                                      "e.g. {config: {c1: [], c3: [scene.0.segments.1.to_depth=1.5]}}")
     zip: bool = Field(False, description="pair the axes value by value (equal lengths) instead of "
                       "running every combination")
     metrics: list[str | dict] = Field(default_factory=list, description="metric plugins by type, or "
@@ -133,10 +135,14 @@ def build_metrics(configs, registry=None):
 
 
 def expand(spec: SweepSpec) -> list[Point]:
-    """The sweep's points, in order: the method axis first, then the grid axes as given."""
+    """The sweep's points, in order: the method axis first, then the variant axes, then the grid axes
+    as given (the last axis varies fastest)."""
     axes = []
-    if spec.methods:
-        axes.append(("method", [(name, list(ovs)) for name, ovs in spec.methods.items()]))
+    bundles = ({"method": spec.methods} if spec.methods else {}) | spec.variants
+    for label, named in bundles.items():
+        if not named:
+            raise ExperimentError(f"variants.{label}: give at least one named bundle of overrides")
+        axes.append((label, [(name, list(ovs)) for name, ovs in named.items()]))
     for path, values in spec.grid.items():
         if not values:
             raise ExperimentError(f"grid.{path}: give at least one value")

@@ -190,3 +190,14 @@ def test_two_workers_compiling_one_loop_at_once_give_correct_results(tmp_path, c
         assert other[0] == finals[0][0]
         for a, b in zip(other[1:], finals[0][1:]):
             assert np.array_equal(a, b)
+
+
+def test_variant_axes_are_bundles_of_overrides():
+    s = spec(methods={"paper": []}, variants={"config": {"c1": [], "c3": ["xsph_epsilon=0.5"]}},
+             grid={"dx": [0.01, 0.0073]})
+    points = expand(s)
+    assert [tuple(p.values.values()) for p in points] == [("paper", "c1", 0.01), ("paper", "c1", 0.0073),
+                                                         ("paper", "c3", 0.01), ("paper", "c3", 0.0073)]
+    assert points[2].overrides == TINY + ["xsph_epsilon=0.5", "dx=0.01"]
+    with pytest.raises(ExperimentError, match="variants.config"):
+        expand(spec(variants={"config": {}}))
