@@ -70,16 +70,20 @@ def polyline_layer(points, spacing, offset=0.0, closed=False):
 class RepulsiveConfig(PluginConfig):
     type: Literal["repulsive"] = "repulsive"
     form: Literal["hydrostatic", "sphysics"] = Field(
-        "hydrostatic", description="f = n (1-q)/sqrt(q) P(xi) [A_z eps(z) + A_u eps(u_perp)] with "
-        "A_u = 0.01 c0^2/h (Rogers & Dalrymple 2008).  'sphysics': A_z = A_u, as in SPHysics; "
-        "'hydrostatic': A_z = coefficient g depth / h, which balances the still-water pressure at the "
-        "initial dx/2 gap whatever c0 is (a smaller initial transient for c0 > 10 sqrt(g depth))")
-    coefficient: float | None = Field(None, gt=0.0, description="dimensionless coefficient of A_z: "
-                                      "default 0.4 for 'hydrostatic', 0.01 for 'sphysics' (A_z = 0.01 c0^2/h)")
+        "hydrostatic", description="f = n (1-q)/sqrt(q) P(xi) [...] (Rogers & Dalrymple 2008).  "
+        "'hydrostatic': A_z eps(z) + A_u eps(u_perp) with A_z = coefficient g depth / h, which balances "
+        "the still-water pressure at the initial dx/2 gap whatever c0 is, and A_u = 0.01 c0^2/h.  "
+        "'sphysics': SPHysics 2D v2.2's monaghanBC: A (eps_z + eps_u) with A = coefficient (c_a/beta)^2/h "
+        "from the fluid particle's own sound speed c_a, beta = c0 / (10 sqrt(g depth)), less c_a u_n/(beta h) "
+        "when the particle moves away from the wall; eps_z from the wall particle's height with the "
+        "paddle's dynamic head; eps_u = min(40 |u_n| / c0, 1) on approach")
+    coefficient: float | None = Field(None, gt=0.0, description="dimensionless coefficient of A: default 0.4 "
+                                      "for 'hydrostatic' (A_z = 0.4 g depth / h), 0.01 for 'sphysics'")
     spacing_factor: float = Field(0.5, gt=0.05, le=1.0,
-                                  description="wall-particle spacing as a fraction of dx (dimensionless)")
-    depth_factor: bool = Field(True, description="'sphysics' form: scale the force with depth below the "
-                               "still-water level (Rogers & Dalrymple 2008)")
+                                  description="wall-particle spacing as a fraction of dx (dimensionless); "
+                                  "SPHysics: 1")
+    depth_factor: bool = Field(True, description="scale the force with depth below the still-water level "
+                               "(Rogers & Dalrymple 2008)")
     velocity_factor: bool = Field(True, description="add the approach-velocity term of Rogers & Dalrymple (2008)")
 
 
@@ -102,50 +106,106 @@ class Repulsive(Boundary):
         return pos, nor, np.full(len(pos), spacing), np.where(convex, -np.inf, -0.5 * dx)
 
     def build(self, ctx):
-        c = self.config
-        A_u = 0.01 * ctx.c0**2 / ctx.h
-        if c.form == "sphysics":
-            A_z = (c.coefficient or 0.01) * ctx.c0**2 / ctx.h
-        else:
-            A_z = (c.coefficient or 0.4) * ctx.g * ctx.depth / ctx.h
-        two_h = 2.0 * ctx.h
-        swl = ctx.still_water_level
-        depth = max(ctx.depth, 1e-12)
-        c0 = ctx.c0
-        use_depth = c.depth_factor
-        use_vel = c.velocity_factor
-        pi = math.pi
+        return _sphysics_force(self.config, ctx) if self.config.form == "sphysics" else \
+            _hydrostatic_force(self.config, ctx)
 
-        @njit(inline="always")
-        def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho):
-            psi = rx * nx + ry * ny + rz * nz
-            if psi <= 0.0 or psi >= two_h:
-                return 0.0, 0.0, 0.0
-            tx = rx - psi * nx
-            ty = ry - psi * ny
-            tz = rz - psi * nz
-            xi = math.sqrt(tx * tx + ty * ty + tz * tz)
-            if xi >= spacing:
-                return 0.0, 0.0, 0.0
-            q = psi / two_h
-            P = 0.5 * (1.0 + math.cos(pi * xi / spacing))
-            eps_z = 1.0
-            if use_depth:
-                zr = z_a - swl
-                if zr >= 0.0:
-                    eps_z = 0.02
-                elif -zr <= depth:
-                    eps_z = -zr / depth + 0.02
-            f = A_z * eps_z
-            if use_vel:
-                un = vx * nx + vy * ny + vz * nz  # < 0 when approaching the wall
-                if un < 0.0:
-                    e = abs(20.0 * un) / c0
-                    f += A_u * (e if e < 1.0 else 1.0)
-            f *= (1.0 - q) / math.sqrt(q) * P
-            return f * nx, f * ny, f * nz
 
-        return wall_force
+@njit(inline="always")
+def _wall_coordinates(rx, ry, rz, nx, ny, nz):
+    """(psi, xi): the fluid particle's distance along the wall normal and across it."""
+    psi = rx * nx + ry * ny + rz * nz
+    tx = rx - psi * nx
+    ty = ry - psi * ny
+    tz = rz - psi * nz
+    return psi, math.sqrt(tx * tx + ty * ty + tz * tz)
+
+
+def _hydrostatic_force(c, ctx):
+    """f = n (1-q)/sqrt(q) P(xi) [A_z eps(z_a) + A_u min(20 |u_n| / c0, 1)] (u_n < 0: approach)."""
+    A_u = 0.01 * ctx.c0**2 / ctx.h
+    A_z = (c.coefficient or 0.4) * ctx.g * ctx.depth / ctx.h
+    two_h = 2.0 * ctx.h
+    swl = ctx.still_water_level
+    depth = max(ctx.depth, 1e-12)
+    c0 = ctx.c0
+    use_depth = c.depth_factor
+    use_vel = c.velocity_factor
+    pi = math.pi
+
+    @njit(inline="always")
+    def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho, c_a, uw, vw, ww):
+        psi, xi = _wall_coordinates(rx, ry, rz, nx, ny, nz)
+        if psi <= 0.0 or psi >= two_h or xi >= spacing:
+            return 0.0, 0.0, 0.0
+        q = psi / two_h
+        P = 0.5 * (1.0 + math.cos(pi * xi / spacing))
+        eps_z = 1.0
+        if use_depth:
+            zr = z_a - swl
+            if zr >= 0.0:
+                eps_z = 0.02
+            elif -zr <= depth:
+                eps_z = -zr / depth + 0.02
+        f = A_z * eps_z
+        if use_vel:
+            un = vx * nx + vy * ny + vz * nz  # < 0 when approaching the wall
+            if un < 0.0:
+                e = abs(20.0 * un) / c0
+                f += A_u * (e if e < 1.0 else 1.0)
+        f *= (1.0 - q) / math.sqrt(q) * P
+        return f * nx, f * ny, f * nz
+
+    return wall_force
+
+
+def _sphysics_force(c, ctx):
+    """SPHysics 2D v2.2's Monaghan wall (its guide's eqs. 2.12-2.18): f = n (1-q)/sqrt(q) P(xi)
+    A (eps_z + eps_u).  beta = c0 / (10 sqrt(g depth)) is SPHysics' `coef / 10`, so A does not grow
+    with the chosen sound speed; heights are measured from the bed at the reference depth (SPHysics'
+    z = 0) and h_SWL is the reference depth."""
+    coef = c.coefficient or 0.01
+    g, two_h, inv_h = ctx.g, 2.0 * ctx.h, 1.0 / ctx.h
+    h_swl = max(ctx.depth, 1e-12)
+    bed = ctx.still_water_level - ctx.depth
+    beta = ctx.c0 / (10.0 * math.sqrt(g * h_swl))
+    inv_beta, inv_beta2 = 1.0 / beta, 1.0 / beta**2
+    c0 = ctx.c0
+    use_depth = c.depth_factor
+    use_vel = c.velocity_factor
+    pi = math.pi
+    THREE = ctx.dim == 3
+
+    @njit(inline="always")
+    def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho, c_a, uw, vw, ww):
+        psi, xi = _wall_coordinates(rx, ry, rz, nx, ny, nz)
+        if psi <= 0.0 or psi >= two_h or xi >= spacing:
+            return 0.0, 0.0, 0.0
+        un = vx * nx + vy * ny + vz * nz  # < 0 when approaching the wall
+        A = coef * c_a * c_a * inv_beta2
+        if un > 0.0:
+            A -= c_a * un * inv_beta
+        A *= inv_h
+        eps_z = 1.0
+        if use_depth:
+            z_wall = z_a - (rz if THREE else ry) - bed  # the wall particle's height above the bed
+            e = abs(1.0 - z_wall / h_swl)
+            dyn = (uw * uw + vw * vw + ww * ww) / (2.0 * g * h_swl)
+            if e > 0.98:
+                eps_z = 1.0
+            elif z_a - bed > h_swl:
+                eps_z = 0.02 + dyn
+            else:
+                eps_z = 0.02 + e + dyn
+        eps_u = 0.0
+        if use_vel and un < 0.0:
+            eps_u = 40.0 * abs(un) / c0
+            if eps_u > 1.0:
+                eps_u = 1.0
+        q = psi / two_h
+        f = A * (eps_z + eps_u) * (1.0 - q) / math.sqrt(q) * 0.5 * (1.0 + math.cos(pi * xi / spacing))
+        return f * nx, f * ny, f * nz
+
+    return wall_force
 
 
 class DynamicConfig(PluginConfig):

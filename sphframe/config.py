@@ -172,6 +172,10 @@ _BASE_FIELDS: dict[str, Any] = dict(
     neighbour_skin=(float, Field(0.1, ge=0.0, le=1.0, description="Verlet-list skin as a fraction of the "
                     "kernel support (-): pairs within support (1 + skin) are listed and the list is rebuilt "
                     "once a particle has moved skin/2 supports; 0 = rebuild at every evaluation")),
+    fluid_layout=(Literal["centred", "sphysics"], Field("centred", description="fluid lattice: 'centred' "
+                  "puts particles at cell centres, dx/2 from the walls and dx/2 below the surface (each "
+                  "particle stands for its cell's volume); 'sphysics' as SPHysics does, dx from every wall "
+                  "(paddles included) with the top layer on the surface")),
     resort_every=(int, Field(20, ge=1, description="re-sort particle memory by cell at the first "
                              "neighbour-list rebuild N steps after the last sort (-)")),
     domain=(Domain | None, Field(None, description="computational box; default the scene's box with margins")),

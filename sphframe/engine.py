@@ -301,7 +301,8 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
                                 flag = j + 1
                         if not FLUID_LIKE:
                             fx, fy, fz = wall_force(rx, ry, rz, nxj, nyj, nzj, spacing[j],
-                                                    vx, vy, vz, zvert, p_rho)
+                                                    vx, vy, vz, zvert, p_rho, ci, vel[0, j], vel[1, j],
+                                                    vel[2, j] if THREE else 0.0)
                             ax += fx
                             ay += fy
                             az += fz

@@ -15,9 +15,10 @@ Contracts of the compiled pieces (all arguments float64 unless said; 2D code pas
   (gx, gy, gz) = grad_a W_ab and ``tau`` is the (n_stress, N) stress array filled by ``stress``.
   ``stress(grad, rho) -> tuple`` (only when ``needs_velocity_gradient``) turns the velocity gradient
   (dim*dim entries, row-major d v_i / d x_j) into the stress components stored in ``tau``.
-* Boundary: ``wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho_a)`` returns the
-  acceleration (ax, ay, az) of a fluid particle a at r_a = r_wall + r (vertical coordinate z_a, pressure
-  over density p_a/rho_a) from a wall particle with normal n (into the fluid) and spacing ``spacing``,
+* Boundary: ``wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho_a, c_a, uw, vw, ww)``
+  returns the acceleration (ax, ay, az) of a fluid particle a at r_a = r_wall + r (vertical coordinate
+  z_a, pressure over density p_a/rho_a, sound speed c_a) from a wall particle with normal n (into the
+  fluid), spacing ``spacing`` and velocity (uw, vw, ww) (a paddle's; 0 for fixed walls),
   v = v_a - v_wall; only used when ``fluid_like`` is False.
 * Wavemaker: ``kinematics(t, x0, y0, z0) -> (x, y, z, u, v, w, nx, ny, nz)``: position, velocity
   and wall normal at time t of the paddle particle whose rest position is (x0, y0, z0).
@@ -154,7 +155,7 @@ class Boundary(Plugin):
         from numba import njit
 
         @njit(inline="always")
-        def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho):
+        def wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho, c_a, uw, vw, ww):
             return 0.0, 0.0, 0.0
 
         return wall_force

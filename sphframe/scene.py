@@ -16,13 +16,20 @@ from .config import ExperimentError, expand_scene
 from .particles import FLUID, PADDLE, WALL, ParticleArrays
 
 CLEARANCE = 0.45  # fluid particles must be at least CLEARANCE*dx from a wall face
+#: fluid_layout -> (lattice offset from the lower corner, in dx; clearance from walls, in dx):
+#: 'centred' puts particles at cell centres, dx/2 from the walls and dx/2 below the surface;
+#: 'sphysics' (SPHysics' lattice) dx from every wall with the top layer on the surface
+LAYOUTS = {"centred": (0.5, CLEARANCE), "sphysics": (1.0, 0.95)}
 
 
-def lattice_block(lower, upper, dx):
+def lattice_block(lower, upper, dx, offset=0.5):
+    """Lattice nodes lower + (k + offset) dx, k = 0, 1, ..., inside [lower, upper] on every axis."""
     axes = []
     for a, b in zip(lower, upper):
         n = int(math.floor((b - a) / dx + 1e-9))
-        axes.append(a + (np.arange(n) + 0.5) * dx)
+        if offset > 0.5 and a + (n + offset - 1.0) * dx > b + 1e-9 * dx:
+            n -= 1
+        axes.append(a + (np.arange(n) + offset) * dx)
     grids = np.meshgrid(*axes, indexing="ij")
     return np.vstack([g.ravel() for g in grids])
 
@@ -85,9 +92,10 @@ def _closest_wall(px, py, polylines):
 def fluid_particles(exp, polylines, dx):
     blocks = []
     surfaces = []
+    offset, clearance = LAYOUTS[exp.fluid_layout]
     for k, item in expand_scene(exp.scene):
         if item.type == "fluid_block":
-            p = lattice_block(item.lower, item.upper, dx)
+            p = lattice_block(item.lower, item.upper, dx, offset)
             surf = item.surface if item.surface is not None else item.upper[-1]
             clip = False
         elif item.type == "fluid_polygon":
@@ -96,8 +104,8 @@ def fluid_particles(exp, polylines, dx):
             # fill from the polygon's top down: its top (a flume's still-water level) is the water's
             # surface for any dx
             lo[-1] = hi[-1] - math.ceil((hi[-1] - lo[-1]) / dx - 1e-9) * dx
-            p = lattice_block(lo, hi, dx)
-            p = p[:, points_in_polygon(p[0], p[1], poly)]
+            p = lattice_block(lo, hi, dx, offset)
+            p = p[:, points_in_polygon(p[0], p[1] - 1e-6 * dx, poly)]  # a top layer on the surface is in
             surf = item.surface if item.surface is not None else float(poly[:, 1].max())
             clip = True
         else:
@@ -108,9 +116,7 @@ def fluid_particles(exp, polylines, dx):
         if polylines:
             dist, side, owner = _closest_wall(p[0], p[1], polylines)
             bad = (dist < CLEARANCE * dx) | (side < 0)
-            if clip:
-                p = p[:, ~bad]
-            elif bad.any():
+            if not clip and bad.any():
                 i = int(np.argmax(bad))
                 w = int(owner[i])
                 where = "on the dry side of" if side[i] < 0 else f"{dist[i]:.3g} m (< {CLEARANCE} dx) from"
@@ -118,6 +124,7 @@ def fluid_particles(exp, polylines, dx):
                     f"scene.{k} (fluid_block) overlaps scene.{w} ({exp.scene[w].type}): the particle at "
                     f"({p[0, i]:.4g}, {p[1, i]:.4g}) m is {where} the wall. Keep fluid blocks inside the "
                     f"walls (the block edge may coincide with the wall: particles sit dx/2 inside)")
+            p = p[:, ~bad & (dist >= clearance * dx)]  # clipped; the 'sphysics' layout keeps dx from walls
         blocks.append(p)
         surfaces.append(np.full(p.shape[1], surf))
     return np.hstack(blocks), np.concatenate(surfaces)
