@@ -60,6 +60,8 @@ PRESETS = {
     "symplectic": ["integrator.type=symplectic"],
     "paper_fast": ["fast_math=true"],  # the paper's, pair loop compiled with fast-math
     "dbc_artificial_fast": ["boundary.type=dynamic", "viscosity.type=artificial", "fast_math=true"],
+    # SPHysics 2D v2.2's own model: its Monaghan wall force, wall particles dx apart, fluid dx from the walls
+    "sphysics": ["boundary.form=sphysics", "boundary.spacing_factor=1.0", "fluid_layout=sphysics"],
     # the wave-propagation settings of docs/validation.md
     "recommended": ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1"],
 }
