@@ -24,7 +24,9 @@ import math
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, field_validator, model_validator
+from pydantic import Field, PrivateAttr, field_validator, model_validator
+
+from .limits import MAX_LIST_ITEMS, StrictModel
 
 _Point2 = Annotated[list[float], Field(min_length=2, max_length=2, description="[x, y] (m)")]
 
@@ -32,8 +34,8 @@ _Point2 = Annotated[list[float], Field(min_length=2, max_length=2, description="
 ARC_STEP_DEG = 5.0
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+class _Model(StrictModel):
+    """Unknown fields, NaN/inf, booleans for numbers and over-long lists are refused (limits.py)."""
 
 
 class _Segment(_Model):
@@ -149,9 +151,11 @@ class Flume(_Model):
     bed_level: float = Field(0.0, description="vertical coordinate of the bed at the paddle (m) "
                              "(segments only)")
     segments: list[Segment] | None = Field(None, min_length=1, description="the bed from the paddle "
-                                           "landward: flat, slope, vertical and arc segments")
+                                           "landward: flat, slope, vertical and arc segments (at most "
+                                           "10,000 bed vertices, an arc counting one per 5 degrees)")
     bed: list[_Point2] | None = Field(None, min_length=2, description="the bed as a polyline [[x, y], ...] "
-                                      "(m) walked landward, starting at or behind x0")
+                                      "(m) walked landward, starting at or behind x0 (at most 10,000 "
+                                      "points)")
     behind_paddle: float | None = Field(None, ge=0.0, description="length of flat bed behind the paddle's "
                                         "rest position (m), more than the paddle's backward excursion "
                                         "(half stroke); default the depth at the paddle (segments only)")
@@ -372,24 +376,34 @@ def _merge_collinear(pts: np.ndarray) -> np.ndarray:
 
 
 def _check_simple(prof: np.ndarray) -> None:
-    """The bed must not cross itself nor double back on a zero-length segment."""
+    """The bed must be finite, at most MAX_LIST_ITEMS vertices, and must not cross itself nor double
+    back on a zero-length segment."""
+    if len(prof) > MAX_LIST_ITEMS:
+        raise ValueError(f"the bed has {len(prof):,} vertices (arcs count one per {ARC_STEP_DEG:g} degrees); "
+                         f"at most {MAX_LIST_ITEMS:,} are allowed: use fewer segments")
+    if not np.isfinite(prof).all():
+        raise ValueError("the bed reaches beyond the range of floating-point numbers (m): check the "
+                         "segments' lengths, ratios and radii")
     seg = np.diff(prof, axis=0)
     lengths = np.hypot(seg[:, 0], seg[:, 1])
     if np.any(lengths <= 1e-12):
         i = int(np.argmin(lengths))
         raise ValueError(f"bed has two equal consecutive points at {prof[i].tolist()} m: remove one")
-    n = len(prof) - 1
-    for i in range(n):
-        for j in range(i + 2, n):
-            if _segments_cross(prof[i], prof[i + 1], prof[j], prof[j + 1]):
-                raise ValueError(f"bed crosses itself: the segment {prof[i].round(4).tolist()}-"
-                                 f"{prof[i + 1].round(4).tolist()} m meets {prof[j].round(4).tolist()}-"
-                                 f"{prof[j + 1].round(4).tolist()} m: fix the segments")
+    a, b = prof[:-1], prof[1:]
+    for i in range(len(a) - 2):
+        hit = _segments_cross(a[i], b[i], a[i + 2:], b[i + 2:])
+        if hit.any():
+            j = i + 2 + int(np.argmax(hit))
+            raise ValueError(f"bed crosses itself: the segment {a[i].round(4).tolist()}-"
+                             f"{b[i].round(4).tolist()} m meets {a[j].round(4).tolist()}-"
+                             f"{b[j].round(4).tolist()} m: fix the segments")
 
 
-def _segments_cross(a, b, c, d) -> bool:
+def _segments_cross(a, b, c, d):
+    """Whether segment ab properly crosses each segment cd (c, d: (m, 2) arrays)."""
     def orient(p, q, r):
-        return (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        (px, py), (qx, qy), (rx, ry) = (np.moveaxis(np.asarray(v), -1, 0) for v in (p, q, r))
+        return (qx - px) * (ry - py) - (qy - py) * (rx - px)
 
     o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
-    return (o1 * o2 < 0) and (o3 * o4 < 0)
+    return (o1 * o2 < 0) & (o3 * o4 < 0)

@@ -29,17 +29,22 @@ import abc
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict
+from pydantic import ConfigDict
+
+from .limits import StrictModel
 
 if TYPE_CHECKING:  # pragma: no cover
     from .context import BuildContext
     from .simulation import Simulation
 
 
-class PluginConfig(BaseModel):
-    """Base of every plugin's configuration model.  Subclasses add ``type: Literal[...]``."""
+class PluginConfig(StrictModel):
+    """Base of every plugin's configuration model.  Subclasses add ``type: Literal[...]``.
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    As every configuration model (sphframe.limits.StrictModel), it refuses unknown fields, NaN and
+    +-inf in float fields, booleans given for numbers and lists longer than 10,000 items."""
+
+    model_config = ConfigDict(frozen=True)
 
 
 class Plugin(abc.ABC):
@@ -146,6 +151,14 @@ class Boundary(Plugin):
         half a spacing is tolerated; ``-inf`` means never, for particles at convex corners whose
         mean normal does not bound the solid.
         """
+
+    def particles_per_length(self, dx: float) -> float:
+        """Wall particles per metre of polyline (1/m) at particle spacing ``dx`` (m), for the size
+        estimate made before any particle is built: ``layers / (spacing_factor dx)`` from the config
+        (1 layer and factor 1 where it has neither); override it if a plugin discretises otherwise."""
+        layers = getattr(self.config, "layers", 1)
+        factor = getattr(self.config, "spacing_factor", 1.0)
+        return layers / (factor * dx)
 
     def build(self, ctx: "BuildContext"):
         """Return the compiled ``wall_force`` (only needed when ``fluid_like`` is False)."""
