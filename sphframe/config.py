@@ -13,19 +13,22 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Union
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, model_validator, PrivateAttr
+from pydantic import (AfterValidator, BaseModel, Field, PrivateAttr, ValidationError, create_model,
+                      model_validator)
 
+from .limits import MAX_FILE_BYTES, MAX_LIST_ITEMS, StrictModel, check_sampling
 from .registry import Registry, get_registry
 
 Point = Annotated[list[float], Field(min_length=2, max_length=3, description="coordinates (m)")]
+_MAX = f"{MAX_LIST_ITEMS:,}"
 
 
 class ExperimentError(ValueError):
     """An experiment is invalid; the message names the field and the fix."""
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+class _Model(StrictModel):
+    """Unknown fields, NaN/inf, booleans for numbers and over-long lists are refused (limits.py)."""
 
 
 # ---- scene primitives --------------------------------------------------------------------------
@@ -52,7 +55,7 @@ class FluidPolygon(_Model):
     """Water filling a closed 2D polygon (lattice points inside it, clipped 0.5 dx clear of walls)."""
 
     type: Literal["fluid_polygon"] = "fluid_polygon"
-    points: list[Point] = Field(min_length=3, description="polygon vertices (m)")
+    points: list[Point] = Field(min_length=3, description=f"polygon vertices (m); at most {_MAX}")
     surface: float | None = Field(None, description="free-surface level (m); default the polygon's top")
 
 
@@ -60,8 +63,18 @@ class Wall(_Model):
     """A solid wall along a polyline; the fluid is on the LEFT when walking from point to point."""
 
     type: Literal["wall"] = "wall"
-    points: list[Point] = Field(min_length=2, description="polyline vertices (m)")
+    points: list[Point] = Field(min_length=2, description=f"polyline vertices (m); at most {_MAX}, "
+                                "consecutive ones distinct")
     closed: bool = Field(False, description="join the last point to the first")
+
+    @model_validator(mode="after")
+    def _distinct(self):
+        pts = self.points + (self.points[:1] if self.closed else [])
+        for i, (a, b) in enumerate(zip(pts, pts[1:])):
+            if a == b:
+                j = (i + 1) % len(self.points)
+                raise ValueError(f"points {i} and {j} are the same point {a} (m): remove one")
+        return self
 
 
 class Tank(_Model):
@@ -107,8 +120,14 @@ class Domain(_Model):
 
 class TimeSettings(_Model):
     end: float = Field(gt=0.0, description="simulated end time (s)")
-    output_interval: float = Field(0.1, gt=0.0, description="interval between particle snapshots (s)")
+    output_interval: float = Field(0.1, gt=0.0, description="interval between particle snapshots (s); "
+                                   "at least 1e-6 s and at most 1e7 snapshots over `end`")
     max_steps: int | None = Field(None, gt=0, description="stop after this many steps (-)")
+
+    @model_validator(mode="after")
+    def _sampling(self):
+        check_sampling("time.output_interval", self.output_interval, self.end)
+        return self
 
 
 class Stability(_Model):
@@ -142,10 +161,26 @@ class Output(_Model):
     snapshots: bool = Field(True, description="write particle snapshots")
 
 
+_NAME_CHARS = set("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.")
+
+
+def _plain_name(name: str) -> str:
+    """The output file is '<name>.h5' next to the experiment file: a plain file stem only."""
+    if not set(name) <= _NAME_CHARS or name[:1] in (".", "-"):
+        raise ValueError(f"{name!r} is not a plain file name: use letters, digits, _ - and . only, "
+                         f"not starting with . or - (the output file is '<name>.h5' next to the "
+                         f"experiment file; set output.path to write elsewhere)")
+    return name
+
+
 _BASE_FIELDS: dict[str, Any] = dict(
-    name=(str, Field(min_length=1, description="experiment name (used for the output file)")),
+    name=(Annotated[str, AfterValidator(_plain_name)],
+          Field(min_length=1, max_length=100, description="experiment name: the output file is "
+                "'<name>.h5' next to the experiment file, so letters, digits, _ - . only (1-100 "
+                "characters, not starting with . or -)")),
     dim=(Literal[2, 3], Field(2, description="spatial dimension (-)")),
-    dx=(float, Field(gt=0.0, description="initial particle spacing (m)")),
+    dx=(float, Field(gt=0.0, description="initial particle spacing (m); a scene estimated at more than "
+                     "20 million particles (about 550 bytes each) is refused before it is built")),
     h_factor=(float, Field(0.92, gt=0.5, lt=2.0,
                            description="smoothing length h = h_factor * sqrt(dim) * dx (-); SPHysics 0.92")),
     rho0=(float, Field(1000.0, gt=0.0, description="reference density (kg/m^3)")),
@@ -174,8 +209,10 @@ _BASE_FIELDS: dict[str, Any] = dict(
                     "once a particle has moved skin/2 supports; 0 = rebuild at every evaluation")),
     resort_every=(int, Field(20, ge=1, description="re-sort particle memory by cell at the first "
                              "neighbour-list rebuild N steps after the last sort (-)")),
-    domain=(Domain | None, Field(None, description="computational box; default the scene's box with margins")),
-    scene=(list[SceneItem], Field(min_length=1, description="geometry primitives")),
+    domain=(Domain | None, Field(None, description="computational box (m); default the scene's box with "
+                                 "margins; at most 50 million neighbour-search cells of side "
+                                 "2 h (1 + neighbour_skin)")),
+    scene=(list[SceneItem], Field(min_length=1, description=f"geometry primitives (at most {_MAX})")),
     time=(TimeSettings, Field(description="run length and output interval")),
     relaxation=(Relaxation, Field(default_factory=Relaxation, description="initial settling phase")),
     stability=(Stability, Field(default_factory=Stability, description="blow-up detection")),
@@ -213,7 +250,8 @@ def experiment_model(registry: Registry | None = None) -> type[BaseModel]:
     for family, key_name in (("wavemaker", "wavemakers"), ("probe", "probes")):
         models = registry.config_models(family)
         item = _union(models) if models else dict
-        fields[key_name] = (list[item], Field(default_factory=list, description=f"{family} plugins"))
+        fields[key_name] = (list[item], Field(default_factory=list,
+                                              description=f"{family} plugins (at most {_MAX})"))
     model = create_model("Experiment", __base__=ExperimentBase, **fields)
     _MODELS[hash(key)] = model
     return model
@@ -254,7 +292,19 @@ class ExperimentBase(_Model):
             for a, b in zip(self.domain.lower, self.domain.upper):
                 if not b > a:
                     raise ValueError("domain.upper must exceed domain.lower on every axis")
+        self._check_probes()
         return self
+
+    def _check_probes(self):
+        """Sampling bounds (limits.py) and names usable as the output's /probes/<name> dataset."""
+        for k, probe in enumerate(self.probes):
+            get = probe.get if isinstance(probe, dict) else lambda key: getattr(probe, key, None)
+            interval, name = get("interval"), get("name")
+            if isinstance(interval, (int, float)):
+                check_sampling(f"probes.{k}.interval", interval, self.time.end)
+            if isinstance(name, str) and (not name.strip() or "/" in name or name in (".", "..")):
+                raise ValueError(f"probes.{k}.name {name!r}: names the probe's time series in the "
+                                 f"output file: give a non-empty name without '/'")
 
     @property
     def h(self) -> float:
@@ -282,39 +332,118 @@ def _readable_loc(loc) -> str:
     return f"{text} (type {tag})" if tag else text
 
 
+MAX_ERRORS_SHOWN = 20  #: invalid fields listed one per line; the rest are counted
+
+
 def format_errors(exc: ValidationError, source: str = "experiment") -> str:
     lines = [f"{source}: {exc.error_count()} invalid field(s):"]
-    for err in exc.errors(include_url=False):
-        loc = _readable_loc(err["loc"])
-        msg = err["msg"]
-        if err["type"] == "missing":
-            msg = "required field is missing: add it"
-        elif err["type"] == "extra_forbidden":
-            msg = "unknown field: remove it or check its spelling (see `sphframe schema`)"
-        elif err["type"] == "union_tag_not_found":
-            msg = "needs a `type:` naming the plugin (see `sphframe plugins`)"
-        elif err["type"] == "union_tag_invalid":
-            ctx = err.get("ctx", {})
-            msg = (f"unknown type {ctx.get('tag')!r}; installed: {ctx.get('expected_tags')} "
-                   f"(see `sphframe plugins`)")
-        lines.append(f"  {loc}: {msg}")
+    errors = exc.errors(include_url=False)
+    for err in errors[:MAX_ERRORS_SHOWN]:
+        loc = tuple(err["loc"]) + tuple(err.get("ctx", {}).get("path", ()))  # a list too long
+        lines.append(f"  {_readable_loc(loc)}: {_error_message(err)}")
+    if len(errors) > MAX_ERRORS_SHOWN:
+        lines.append(f"  ... and {len(errors) - MAX_ERRORS_SHOWN} more")
     return "\n".join(lines)
+
+
+def _error_message(err) -> str:
+    if err["type"] == "missing":
+        return "required field is missing: add it"
+    if err["type"] == "extra_forbidden":
+        return "unknown field: remove it or check its spelling (see `sphframe schema`)"
+    if err["type"] == "union_tag_not_found":
+        return "needs a `type:` naming the plugin (see `sphframe plugins`)"
+    if err["type"] == "union_tag_invalid":
+        ctx = err.get("ctx", {})
+        return (f"unknown type {ctx.get('tag')!r}; installed: {ctx.get('expected_tags')} "
+                f"(see `sphframe plugins`)")
+    if err["type"] == "value_error":  # a validator's own message names the fix
+        return err["msg"].removeprefix("Value error, ")
+    if err["type"] == "too_long_list":
+        ctx = err["ctx"]
+        return f"has {ctx['n']} items; at most {ctx['limit']} are allowed (see 'Input limits', docs/output.md)"
+    spelled_bool = err.get("input") in ("true", "false")  # limits.spell_booleans
+    if err["type"] in ("float_parsing", "int_parsing", "literal_error") and spelled_bool:
+        return f"{err['input']} is a boolean, not a number: write a number"
+    return err["msg"]
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML would
+    silently keep the last one).  Keys merged in with ``<<: *anchor`` may still be overridden."""
+
+    def construct_mapping(self, node, deep=False):
+        if isinstance(node, yaml.MappingNode):
+            seen: dict = {}
+            for key_node, _ in node.value:
+                if key_node.tag == "tag:yaml.org,2002:merge":
+                    continue
+                key = self.construct_object(key_node, deep=deep)
+                line = key_node.start_mark.line + 1
+                try:
+                    first = seen.get(key)
+                except TypeError:  # an unhashable key: the base class reports it
+                    continue
+                if first is not None:
+                    where = f"line {line}" if first == line else f"lines {first} and {line}"
+                    raise yaml.constructor.ConstructorError(None, None, f"key {key!r} is given twice "
+                                                            f"({where}): keep one")
+                seen[key] = line
+        return super().construct_mapping(node, deep)
+
+
+def _parse_message(exc, text: str = "") -> str:
+    """One line: the problem and where (PyYAML's own text spans several lines)."""
+    if isinstance(exc, yaml.reader.ReaderError):
+        char = exc.character if isinstance(exc.character, int) else ord(exc.character)
+        line = text[:exc.position].count("\n") + 1
+        return f"unacceptable character #x{char:04x} on line {line}: {exc.reason}"
+    if isinstance(exc, yaml.MarkedYAMLError) and exc.problem_mark is not None:
+        mark = exc.problem_mark
+        what = " ".join(filter(None, (exc.context, exc.problem)))
+        return f"{what} (line {mark.line + 1}, column {mark.column + 1})"
+    return " ".join(str(exc).split())
+
+
+def load_yaml(text: str):
+    """Parse YAML text with :class:`_Loader` (duplicate keys refused)."""
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+
+
+def _read_text(path: Path) -> str:
+    """The file's text: at most MAX_FILE_BYTES, UTF-8; every OSError becomes an ExperimentError."""
+    try:
+        with open(path, "rb") as f:
+            raw = f.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ExperimentError(f"cannot read experiment file {path}: {exc.strerror or exc}") from None
+    if len(raw) > MAX_FILE_BYTES:
+        raise ExperimentError(f"{path} is larger than {MAX_FILE_BYTES:,} bytes, the limit for an experiment "
+                              f"file: is it the right file? (see 'Input limits' in docs/output.md)")
+    try:
+        return raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ExperimentError(f"{path}: not UTF-8 text (byte 0x{raw[exc.start]:02x} on line {line}): save "
+                              f"the file as UTF-8") from None
 
 
 def read_file(path: str | Path) -> dict:
     path = Path(path)
     if not path.exists():
         raise ExperimentError(f"experiment file {path} does not exist")
-    text = path.read_text()
+    if path.is_dir():
+        raise ExperimentError(f"{path} is a folder, not an experiment file: give the .yaml or .toml file")
+    suffix = path.suffix.lower()
+    if suffix not in (".toml", ".yaml", ".yml", ".json"):
+        raise ExperimentError(f"{path}: unknown experiment format {path.suffix!r}; use .yaml or .toml")
+    text = _read_text(path)
     try:
-        if path.suffix.lower() == ".toml":
-            data = tomllib.loads(text)
-        elif path.suffix.lower() in (".yaml", ".yml", ".json"):
-            data = yaml.safe_load(text)
-        else:
-            raise ExperimentError(f"{path}: unknown experiment format {path.suffix!r}; use .yaml or .toml")
+        data = tomllib.loads(text) if suffix == ".toml" else load_yaml(text)
     except (yaml.YAMLError, tomllib.TOMLDecodeError) as exc:
-        raise ExperimentError(f"{path}: cannot parse: {exc}") from None
+        raise ExperimentError(f"{path}: cannot parse: {_parse_message(exc, text)}") from None
+    except RecursionError:
+        raise ExperimentError(f"{path}: cannot parse: lists or sections nested too deeply") from None
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: the top level must be a mapping of fields")
     return data
@@ -326,9 +455,11 @@ def apply_override(data: dict, assignment: str) -> None:
         raise ExperimentError(f"--set {assignment!r}: expected path.to.field=value")
     path, raw = assignment.split("=", 1)
     try:
-        value = yaml.safe_load(raw)
-    except yaml.YAMLError as exc:
-        raise ExperimentError(f"--set {path}: cannot parse value {raw!r}: {exc}") from None
+        value = load_yaml(raw)
+    except (yaml.YAMLError, RecursionError) as exc:
+        why = _parse_message(exc, raw) if isinstance(exc, yaml.YAMLError) else "nested too deeply"
+        shown = raw if len(raw) <= 60 else raw[:57] + "..."
+        raise ExperimentError(f"--set {path}: cannot parse value {shown!r}: {why}") from None
     keys = path.strip().split(".")
     node: Any = data
     for i, key in enumerate(keys):
