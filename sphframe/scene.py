@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from .config import ExperimentError, expand_scene
+from .limits import BYTES_PER_PARTICLE, MAX_PARTICLES
 from .particles import FLUID, PADDLE, WALL, ParticleArrays
 
 CLEARANCE = 0.45  # fluid particles must be at least CLEARANCE*dx from a wall face
@@ -110,6 +111,11 @@ def fluid_particles(exp, polylines, dx):
             bad = (dist < CLEARANCE * dx) | (side < 0)
             if clip:
                 p = p[:, ~bad]
+                if p.shape[1] == 0:
+                    raise ExperimentError(
+                        f"scene.{k} ({exp.scene[k].type}) holds no fluid particle on the wet side of the "
+                        f"walls at dx = {dx} m: it lies outside them (or within {CLEARANCE} dx of them); "
+                        f"move it inside the tank or flume")
             elif bad.any():
                 i = int(np.argmax(bad))
                 w = int(owner[i])
@@ -191,9 +197,64 @@ def _wall_densities(p, ctx, surf):
             p.rho[w] = hydrostatic_density(ctx.rho0, ctx.B, ctx.gamma, ctx.g, np.array([head]))[0]
 
 
-def default_domain(exp, particles, support):
-    lo = particles.pos.min(axis=1) - 2.0 * support
-    hi = particles.pos.max(axis=1) + 2.0 * support
-    height = hi[-1] - lo[-1]
-    hi[-1] += 0.5 * height  # head room for splashes
+def _polygon_area(points) -> float:
+    x, y = (np.asarray(points, float)[:, k] for k in (0, 1))
+    with np.errstate(over="ignore", invalid="ignore"):
+        return 0.5 * abs(float(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))))
+
+
+def _length(points, closed) -> float:
+    pts = np.asarray(points, float)
+    if closed:
+        pts = np.vstack([pts, pts[:1]])
+    with np.errstate(over="ignore", invalid="ignore"):
+        return float(np.hypot(*np.diff(pts, axis=0).T).sum())
+
+
+def estimate_particles(exp, boundary, paddle_lines) -> tuple[float, float]:
+    """(fluid, wall) particle counts that the scene will need, from its geometry alone (nothing is
+    allocated): fluid area (volume) / dx^dim, wall and paddle length times the boundary plugin's
+    wall particles per metre.  May be inf or nan for absurd geometry."""
+    dx, fluid = exp.dx, 0.0
+    for _, item in expand_scene(exp.scene):
+        if item.type == "fluid_block":
+            fluid += math.prod((b - a) / dx for a, b in zip(item.lower, item.upper))
+        elif item.type == "fluid_polygon":
+            fluid += _polygon_area(item.points) / dx / dx
+    lines = [(pts, closed) for _, pts, closed in wall_polylines(exp)] + [(p, False) for p in paddle_lines]
+    length = sum(_length(pts, closed) for pts, closed in lines)
+    return fluid, length * boundary.particles_per_length(dx)
+
+
+def check_size(exp, boundary, paddle_lines) -> None:
+    """Refuse a scene estimated at more than MAX_PARTICLES particles before building it."""
+    fluid, wall = estimate_particles(exp, boundary, paddle_lines)
+    n = fluid + wall
+    if n <= MAX_PARTICLES:
+        return
+    gb = n * BYTES_PER_PARTICLE / 1e9
+    raise ExperimentError(
+        f"dx = {exp.dx:g} m: the scene needs about {n:.3g} particles ({fluid:.3g} fluid, {wall:.3g} wall) "
+        f"and about {gb:.3g} GB of memory at ~{BYTES_PER_PARTICLE} bytes each; at most {MAX_PARTICLES:,} "
+        f"are allowed: use a larger dx or a smaller scene")
+
+
+def scene_box(exp, paddle_lines, support):
+    """The default computational box from the scene's geometry, before any particle is built: the
+    primitives' extent with the margins of :func:`default_domain` (m)."""
+    pts = [np.asarray(item.points if hasattr(item, "points") else [item.lower, item.upper], float)
+           for _, item in expand_scene(exp.scene)] + [np.asarray(p, float) for p in paddle_lines]
+    pts = np.vstack(pts)
+    return _with_margins(pts.min(axis=0), pts.max(axis=0), support)
+
+
+def _with_margins(lo, hi, support):
+    with np.errstate(over="ignore", invalid="ignore"):
+        lo = lo - 2.0 * support
+        hi = hi + 2.0 * support
+        hi[-1] += 0.5 * (hi[-1] - lo[-1])  # head room for splashes
     return lo, hi
+
+
+def default_domain(exp, particles, support):
+    return _with_margins(particles.pos.min(axis=1), particles.pos.max(axis=1), support)

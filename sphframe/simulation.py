@@ -27,6 +27,7 @@ from .config import ExperimentError, expand_scene
 from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
+from .limits import MAX_CELLS, check_sampling
 from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
 from .output import OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, LOST
@@ -144,6 +145,19 @@ def _scene_levels(exp):
     return swl, depth
 
 
+def _check_constants(ctx):
+    """The derived physical constants must be finite (huge rho0, gravity, sound_speed or depth
+    overflow them)."""
+    c0 = ctx.c0
+    derived = (("speed of sound c0 (m/s)", c0), ("smoothing length h (m)", ctx.h),
+               ("Tait stiffness B = rho0 c0^2 / gamma (Pa)", c0 * c0 * ctx.rho0 / ctx.gamma),
+               ("hydrostatic pressure rho0 g depth (Pa)", ctx.rho0 * ctx.g * ctx.depth))
+    for label, value in derived:
+        if not math.isfinite(value):
+            raise ExperimentError(f"the {label} derived from rho0, gravity, sound_speed, "
+                                  f"sound_speed_coefficient, depth and dx is {value}: use physical values")
+
+
 class Simulation:
     """A configured, ready-to-run SPH model.
 
@@ -166,11 +180,7 @@ class Simulation:
         except PluginError as exc:
             raise ExperimentError(str(exc)) from None
         self.probes += list(probes) + list(self.extra_probes())
-        names = [p.name for p in self.probes]
-        dup = {n for n in names if names.count(n) > 1}
-        if dup:
-            raise ExperimentError(f"probes: names must be unique; repeated: {sorted(dup)} "
-                                  f"(give each a `name:`)")
+        self._check_probes()
 
         dim = exp.dim
         swl, depth = _scene_levels(exp)
@@ -181,6 +191,16 @@ class Simulation:
         self.ctx = BuildContext(dim=dim, dx=exp.dx, h=h, rho0=exp.rho0, c0=c0, gamma=exp.gamma,
                                 gravity=grav, still_water_level=swl, depth=depth,
                                 support=self.kernel.support * h)
+        _check_constants(self.ctx)
+        # cells as large as the Verlet list's radius, so that the 3x3 stencil holds every listed pair
+        self._list_radius = self.ctx.support * (1.0 + exp.neighbour_skin)
+        # size guards from the geometry alone, before anything large is allocated
+        paddle_lines = [np.asarray(wm.rest_polyline(self.ctx), float) for wm in self.wavemakers]
+        _scene.check_size(exp, self.boundary, paddle_lines)
+        if exp.domain is None:
+            self._check_cells(*_scene.scene_box(exp, paddle_lines, self.ctx.support))
+        else:
+            self._check_cells(np.asarray(exp.domain.lower, float), np.asarray(exp.domain.upper, float))
         self.state = _scene.build_particles(exp, self.boundary, self.wavemakers, self.ctx)
         n = self.state.n
         if exp.domain is not None:
@@ -194,12 +214,9 @@ class Simulation:
         else:
             lo, hi = _scene.default_domain(exp, self.state, self.ctx.support)
         self.lower, self.upper = lo, hi
-        # cells as large as the Verlet list's radius, so that the 3x3 stencil holds every listed pair
-        self._list_radius = self.ctx.support * (1.0 + exp.neighbour_skin)
+        self._check_cells(lo, hi)
         self.grid = CellGrid.cover(lo, hi, self._list_radius / REACH)
-        if self.grid.n_cells > 50_000_000:
-            raise ExperimentError(f"domain {lo.tolist()}..{hi.tolist()} needs {self.grid.n_cells} cells "
-                                  f"at dx = {exp.dx} m: shrink the domain")
+        self._check_cells(lo, hi, self.grid.n_cells)
 
         self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon,
                                      exp.density_diffusion, exp.fast_math)
@@ -244,6 +261,30 @@ class Simulation:
         self.move_paddles(0.0)
         for probe in self.probes:
             probe.setup(self)
+
+    def _check_probes(self):
+        names = [p.name for p in self.probes]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ExperimentError(f"probes: names must be unique; repeated: {sorted(dup)} "
+                                  f"(give each a `name:`)")
+        for p in self.probes:
+            try:
+                check_sampling(f"probe {p.name}: interval", p.interval, self.exp.time.end)
+            except ValueError as exc:
+                raise ExperimentError(str(exc)) from None
+
+    def _check_cells(self, lo, hi, n_cells=None):
+        """Refuse a neighbour-search grid of more than MAX_CELLS cells (counted in floating point
+        from the box when ``n_cells`` is not given, so an absurd box cannot overflow)."""
+        if n_cells is None:
+            with np.errstate(over="ignore", invalid="ignore"):
+                extent = np.asarray(hi, float) - np.asarray(lo, float)
+                n_cells = float(np.prod(np.maximum(1.0, np.ceil(extent * (REACH / self._list_radius)))))
+        if not n_cells <= MAX_CELLS:
+            raise ExperimentError(f"domain {np.asarray(lo).tolist()}..{np.asarray(hi).tolist()} m needs "
+                                  f"{n_cells:.3g} neighbour-search cells at dx = {self.exp.dx:g} m, more than "
+                                  f"{MAX_CELLS:,}: shrink the domain or the scene, or use a larger dx")
 
     # ---- hooks for subclasses ----------------------------------------------------------------------
     def extra_probes(self):
