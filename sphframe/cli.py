@@ -98,8 +98,14 @@ def cmd_schema(args) -> int:
 
     text = json.dumps(schema(), indent=2)
     if args.output:
-        with open(args.output, "w") as f:
-            f.write(text + "\n")
+        from .output import OutputError
+
+        try:
+            with open(args.output, "w") as f:
+                f.write(text + "\n")
+        except OSError as exc:
+            raise OutputError(f"schema --output {args.output}: cannot write ({exc.strerror or exc})") \
+                from None
     else:
         print(text)
     return 0
@@ -240,7 +246,9 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except (ExperimentError, OutputError, RunAnalysisError, RenderError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        # arguments and file names that are not valid UTF-8 reach Python as lone surrogates
+        text = str(exc).encode("utf-8", "backslashreplace").decode("utf-8")
+        print(f"error: {text}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("\ninterrupted; output so far kept", file=sys.stderr)

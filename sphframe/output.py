@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
+import os
+from contextlib import contextmanager
 from pathlib import Path
 
 import h5py
@@ -24,7 +26,28 @@ import numpy as np
 
 
 class OutputError(RuntimeError):
-    pass
+    """The output file cannot be written or a run file cannot be read; the message says why."""
+
+
+def _one_line(exc) -> str:
+    """An OSError's reason on one line (h5py's messages span lines and repeat the file name)."""
+    if isinstance(exc, OSError) and exc.errno:
+        return os.strerror(exc.errno)
+    return " ".join(str(exc).split())
+
+
+def check_target(path: Path, overwrite: bool) -> None:
+    """Refuse, before anything is written, an output path that cannot become a new HDF5 file."""
+    if path.is_dir():
+        raise OutputError(f"output file {path} is a folder: give a file name, e.g. {path / 'run.h5'}")
+    if path.exists() and not overwrite:
+        raise OutputError(
+            f"output file {path} already exists: set output.overwrite: true "
+            f"(or --overwrite / --set output.path=NEW.h5) to replace it")
+    folder = next((p for p in path.parents if p.exists()), None)
+    if folder is not None and not folder.is_dir():
+        raise OutputError(f"cannot create output file {path}: {folder} is a file, not a folder: "
+                          f"choose another path with -o / output.path")
 
 
 def versions(registry) -> dict:
@@ -46,12 +69,14 @@ def versions(registry) -> dict:
 class OutputWriter:
     def __init__(self, path: str | Path, overwrite: bool = False):
         self.path = Path(path)
-        if self.path.exists() and not overwrite:
-            raise OutputError(
-                f"output file {self.path} already exists: set output.overwrite: true "
-                f"(or --overwrite / --set output.path=NEW.h5) to replace it")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.f = h5py.File(self.path, "w")
+        self.f = None
+        check_target(self.path, overwrite)
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.f = h5py.File(self.path, "w")
+        except OSError as exc:
+            raise OutputError(f"cannot create output file {self.path}: {_one_line(exc)}: choose another path "
+                              f"with -o / output.path, or make its folder writable") from None
         self.f.attrs["status"] = "running"
         self.f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
         self._probes: dict[str, h5py.Dataset] = {}
@@ -158,16 +183,47 @@ def open_run(path):
         return h5py.File(path, "r", locking=False)
 
 
+#: what h5py raises on a damaged file (bad B-tree, attribute or heap), besides OSError
+_READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError)
+
+
+@contextmanager
+def reading(path, error: type[Exception] = OutputError):
+    """``with reading(path, error) as f``: the run file open for reading (see :func:`open_run`).  A
+    missing file, one that is not HDF5 and any h5py failure while the block reads it (a damaged
+    file: OSError, KeyError, ValueError, RuntimeError) are raised as ``error`` with one line naming
+    the file; ``error`` and OutputError raised in the block pass through."""
+    path = Path(path)
+    if not path.is_file():
+        what = "is a folder" if path.is_dir() else "does not exist"
+        raise error(f"run file {path} {what}")
+    try:
+        f = open_run(path)
+    except _READ_ERRORS as exc:
+        raise error(f"{path} is not a readable HDF5 run file ({_one_line(exc)})") from None
+    try:
+        with f:
+            yield f
+    except (error, OutputError):
+        raise
+    except _READ_ERRORS as exc:
+        raise error(f"cannot read run file {path}: {_one_line(exc)} (damaged or not a sphframe run)") \
+            from None
+
+
 def read_probe(path, name):
     """(columns, data) of one probe's time series from a run file."""
-    with open_run(path) as f:
+    with reading(path) as f:
+        names = sorted(f["probes"]) if "probes" in f else []
+        if name not in names:
+            raise OutputError(f"no probe named {name!r} in {path}; it has: {', '.join(names) or 'none'}")
         ds = f["probes"][name]
         return json.loads(ds.attrs["columns"]), ds[...]
 
 
 def read_snapshots(path):
     """Iterate (time, dict of arrays) over the snapshots of a run file."""
-    with open_run(path) as f:
+    with reading(path) as f:
         kind = f["particles/kind"][...]
         for key in sorted(f["snapshots"]):
             g = f["snapshots"][key]

@@ -34,15 +34,24 @@ def _pyplot():
 
 
 def _open(path):
-    from .output import open_run
+    """The run file as a context manager; a missing, non-HDF5 or damaged file raises RenderError."""
+    from .output import reading
 
-    path = Path(path)
-    if not path.exists():
-        raise RenderError(f"run file {path} does not exist")
+    return reading(path, RenderError)
+
+
+def _make_dir(folder: Path) -> None:
     try:
-        return open_run(path)
+        folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise RenderError(f"{path} is not a readable HDF5 run file ({exc})") from None
+        raise RenderError(f"cannot create the output folder {folder}: {exc.strerror or exc}") from None
+
+
+def _save(fig, out: Path) -> None:
+    try:
+        fig.savefig(out)
+    except OSError as exc:
+        raise RenderError(f"cannot write {out}: {exc.strerror or exc}") from None
 
 
 def _values(g, field):
@@ -104,7 +113,7 @@ def render_run(path, out_dir, field: str = "velocity", every: int = 1, xlim=None
             pad = 2.0 * dx
             xlim = xlim or (float(lo[0] - pad), float(hi[0] + pad))
             ylim = ylim or (float(lo[-1] - pad), float(hi[-1] + pad))
-        out_dir.mkdir(parents=True, exist_ok=True)
+        _make_dir(out_dir)
         stem = prefix or Path(path).stem
         aspect = (ylim[1] - ylim[0]) / (xlim[1] - xlim[0])
         height = min(max((width - 1.8) * aspect + 1.0, 2.0), 3.0 * width)
@@ -136,7 +145,7 @@ def render_run(path, out_dir, field: str = "velocity", every: int = 1, xlim=None
             ax.scatter(pos[0, fluid], pos[-1, fluid], s=size, c=vals[fluid], cmap=cmap, norm=norm,
                        linewidths=0)
             out = out_dir / f"{stem}_{field}_{key}.png"
-            fig.savefig(out)
+            _save(fig, out)
             plt.close(fig)
             written.append(out)
     return written
@@ -201,7 +210,7 @@ def plot_probes(path, out_png, probes=None, dpi: int = 120) -> Path:
     axes[-1, 0].set_xlabel("t (s)")
     fig.tight_layout()
     out = Path(out_png)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out)
+    _make_dir(out.parent)
+    _save(fig, out)
     plt.close(fig)
     return out

@@ -98,16 +98,10 @@ def _decode(v):
 
 def read_run(path) -> RunFile:
     """Read the attributes, experiment, meta data and every probe of a run file."""
-    from ..output import open_run
+    from ..output import reading
 
     path = Path(path)
-    if not path.exists():
-        raise RunAnalysisError(f"run file {path} does not exist")
-    try:
-        f = open_run(path)
-    except OSError as exc:
-        raise RunAnalysisError(f"{path} is not a readable HDF5 run file ({exc})") from None
-    with f:
+    with reading(path, RunAnalysisError) as f:
         attrs = {k: _decode(v) for k, v in f.attrs.items()}
         try:
             experiment = json.loads(attrs.get("experiment") or "{}")
