@@ -29,7 +29,8 @@ PADDLE = 2
 
 class _ProbeConfig(PluginConfig):
     name: str | None = Field(None, description="name of the time series in the output (default: the type)")
-    interval: float = Field(0.01, gt=0.0, description="sampling interval (s)")
+    interval: float = Field(0.01, gt=0.0, description="sampling interval (s); at least 1e-6 s "
+                            "and at most 1e7 samples over time.end")
 
 
 # ==================================================================================================
@@ -462,7 +463,8 @@ def _monitor(vel, rho, mass, kind):
 
 class MonitorConfig(_ProbeConfig):
     type: Literal["monitor"] = "monitor"
-    interval: float = Field(0.05, gt=0.0, description="sampling interval (s)")
+    interval: float = Field(0.05, gt=0.0, description="sampling interval (s); at least 1e-6 s "
+                            "and at most 1e7 samples over time.end")
 
 
 class Monitor(Probe):

@@ -114,9 +114,11 @@ def column_thickness(pos, mass, rho, kind, xg, radius, y0, bin_h, max_gap_bins, 
 class GaugeConfig(PluginConfig):
     type: Literal["gauge"] = "gauge"
     name: str | None = Field(None, description="name of the time series in the output (default: gauge)")
-    interval: float = Field(0.02, gt=0.0, description="sampling interval (s)")
+    interval: float = Field(0.02, gt=0.0, description="sampling interval (s); at least 1e-6 s "
+                            "and at most 1e7 samples over time.end")
     x: list[float] = Field(min_length=1, description="horizontal positions of the gauges (m), in the "
-                           "water at rest and at least `window` from walls and the paddle")
+                           "water at rest and at least `window` from walls and the paddle; at most "
+                           "10,000 positions")
     window: float | None = Field(None, gt=0.0, description="half-width R of the horizontal weighting "
                                  "kernel (m); default 4 dx. A multiple of 2 dx keeps the reading exact "
                                  "on a lattice; larger smooths more (attenuation (k R)^2 / 24)")

@@ -15,7 +15,8 @@ FLUID = 0
 
 class _ProbeConfig(PluginConfig):
     name: str | None = Field(None, description="name of the time series in the output (default: the type)")
-    interval: float = Field(0.01, gt=0.0, description="sampling interval (s)")
+    interval: float = Field(0.01, gt=0.0, description="sampling interval (s); at least 1e-6 s "
+                            "and at most 1e7 samples over time.end")
 
 
 @njit(parallel=True, cache=True)
