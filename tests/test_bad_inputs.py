@@ -484,8 +484,17 @@ def test_build_refuses(tmp_path, capsys, case):
     validate_refuses(capsys, tmp_path, mutated(BASE, path, value), *fragments, build=True)
 
 
-def test_size_estimate_runs_before_any_allocation(tmp_path, monkeypatch):
-    """The particle estimate refuses dx = 1e-5 m before the scene builder is called."""
+FAR_WALLS = [{"type": "wall", "points": [[5e4, 5e4], [5e4 + 1.0, 5e4]]}]  # a 5e4 m box, few particles
+BEFORE_BUILD = {
+    "dx = 1e-5 m": (mutated(BASE, "dx", 1e-5), "particles"),
+    "huge domain": (mutated(BASE, "domain", {"lower": [-1e300, -1e300], "upper": [1e300, 1e300]}), "cells"),
+    "walls 5e4 m apart": (mutated(BASE, "scene", BASE["scene"] + FAR_WALLS), "cells"),
+}
+
+
+@pytest.mark.parametrize("case", list(BEFORE_BUILD))
+def test_size_guards_run_before_any_allocation(tmp_path, monkeypatch, case):
+    """The particle estimate and the cell count refuse the scene before the scene builder runs."""
     from sphframe import scene
     from sphframe.config import ExperimentError, load_experiment
     from sphframe.simulation import Simulation
@@ -495,8 +504,9 @@ def test_size_estimate_runs_before_any_allocation(tmp_path, monkeypatch):
 
     monkeypatch.setattr(scene, "build_particles", never)
     monkeypatch.setattr(scene, "lattice_block", never)
-    exp = load_experiment(write(tmp_path, mutated(BASE, "dx", 1e-5)))
-    with pytest.raises(ExperimentError, match="particles"):
+    data, fragment = BEFORE_BUILD[case]
+    exp = load_experiment(write(tmp_path, data))
+    with pytest.raises(ExperimentError, match=fragment):
         Simulation(exp)
 
 
