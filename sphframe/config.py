@@ -14,7 +14,7 @@ from typing import Annotated, Any, Literal, Union
 
 import yaml
 from pydantic import (AfterValidator, BaseModel, Field, PrivateAttr, ValidationError, create_model,
-                      model_validator)
+                      field_validator, model_validator)
 
 from .limits import MAX_FILE_BYTES, MAX_LIST_ITEMS, StrictModel, check_sampling
 from .registry import Registry, get_registry
@@ -157,6 +157,14 @@ class Relaxation(_Model):
 class Output(_Model):
     path: str | None = Field(None, description="HDF5 output file; default '<name>.h5' next to the "
                              "experiment file")
+
+    @field_validator("path")
+    @classmethod
+    def _path(cls, v):
+        if v is not None and "\x00" in v:
+            raise ValueError("a file path cannot hold a NUL character (\\0): remove it")
+        return v
+
     overwrite: bool = Field(False, description="replace an existing output file")
     snapshots: bool = Field(True, description="write particle snapshots")
 

@@ -537,6 +537,11 @@ def test_output_path_in_the_experiment_is_a_folder(tmp_path, capsys):
     refused(capsys, ["run", p, "-q"], "out", "is a folder")
 
 
+def test_output_path_with_a_nul_character(tmp_path, capsys):
+    p = write(tmp_path, BASE_TEXT + 'output: {path: "run\\0.h5"}\n')
+    refused(capsys, ["validate", p], "output.path", "NUL", one_line=False)
+
+
 def test_output_parent_is_a_file(tmp_path, capsys):
     p = write(tmp_path, BASE)
     (tmp_path / "file.txt").write_text("not a folder")
