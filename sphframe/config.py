@@ -502,6 +502,8 @@ def validate(data: dict, source: str = "experiment", registry: Registry | None =
         return model.model_validate(data)
     except ValidationError as exc:
         raise ExperimentError(format_errors(exc, source)) from None
+    except RecursionError:  # data built in Python (make_experiment) may nest deeper than a file
+        raise ExperimentError(f"{source}: lists or sections nested too deeply") from None
 
 
 def load_experiment(path: str | Path, overrides: list[str] | tuple = (), registry=None):

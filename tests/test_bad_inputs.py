@@ -272,6 +272,13 @@ def test_bad_file(tmp_path, capsys, case):
     validate_refuses(capsys, tmp_path, content, "exp.yaml", *fragments)
 
 
+@pytest.mark.parametrize("field", ["dx", "gravity", "scene", "probes", "viscosity", "unknown"])
+def test_nesting_that_parses_is_refused_by_validation(tmp_path, capsys, field):
+    text = yaml.safe_dump({k: v for k, v in BASE.items() if k != field}, sort_keys=False)
+    validate_refuses(capsys, tmp_path, text + f"{field}: " + "[" * 400 + "]" * 400 + "\n", f"{field}",
+                     one_line=False)
+
+
 TOML_BASE = """name = "tank"
 dx = 0.02
 [[scene]]
