@@ -301,8 +301,77 @@ class HydrostaticError(Metric):
         return float(np.sqrt(np.mean((p[inner] - ref) ** 2) / np.mean(ref**2)))
 
 
+# ---- stability (sphframe.outcomes) ----------------------------------------------------------------
+class _OutcomeConfig(MetricConfig):
+    clump: float = Field(0.5, gt=0.0, description="pairs closer than this many dx are a clump (-)")
+    noise: float = Field(1.0e-3, gt=0.0, description="RMS local density scatter over rho0 that is noisy (-)")
+
+
+class _Outcome(Metric):
+    """Base of the stability metrics: sphframe.outcomes.classify of the run, shared by them."""
+
+    def classification(self, run):
+        from sphframe.outcomes import Thresholds, classify
+
+        key = ("outcome", self.config.clump, self.config.noise)
+        if key not in run.memo:
+            run.memo[key] = classify(run.path, Thresholds(self.config.clump, self.config.noise))
+        return run.memo[key]
+
+
+class OutcomeConfig(_OutcomeConfig):
+    type: Literal["outcome"] = "outcome"
+
+
+class Outcome(_Outcome):
+    """The run's outcome as its severity: 0 stable, 1 noisy, 2 clumped, 3 lost, 4 penetrated,
+    5 blew_up (sphframe.outcomes; ``classify(path)`` gives every event with its first time) (-)."""
+
+    type_name = "outcome"
+    Config = OutcomeConfig
+
+    def compute(self, run):
+        from sphframe.outcomes import SEVERITY
+
+        return float(SEVERITY.index(self.classification(run).outcome))
+
+
+class MinPairConfig(_OutcomeConfig):
+    type: Literal["min_pair_distance"] = "min_pair_distance"
+
+
+class MinPairDistance(_Outcome):
+    """Smallest distance between two fluid particles over the snapshots, in units of dx (-)."""
+
+    type_name = "min_pair_distance"
+    Config = MinPairConfig
+
+    def compute(self, run):
+        value = self.classification(run).min_pair
+        if value != value:
+            raise MetricUnavailable("no snapshot with two fluid particles (output.snapshots: false?)")
+        return value
+
+
+class DensityNoiseConfig(_OutcomeConfig):
+    type: Literal["density_noise"] = "density_noise"
+
+
+class DensityNoise(_Outcome):
+    """Largest RMS local density scatter (rho_i - neighbourhood mean) / rho0 over the snapshots (-)."""
+
+    type_name = "density_noise"
+    Config = DensityNoiseConfig
+
+    def compute(self, run):
+        value = self.classification(run).max_noise
+        if value != value:
+            raise MetricUnavailable("no snapshot with fluid particles (output.snapshots: false?)")
+        return value
+
+
 METRICS = (WallTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, MaxPressure, FrontRms,
-           HydrostaticError)
+           HydrostaticError, Outcome, MinPairDistance, DensityNoise)
 
 
 @hookimpl
