@@ -218,6 +218,26 @@ def cmd_converge(args) -> int:
     return 0
 
 
+def cmd_stability(args) -> int:
+    from .outcomes import Thresholds
+    from .stability import run_stability
+
+    spec, base = sweep_spec_from_args(args)
+    accept = [a.strip() for a in args.accept.split(",") if a.strip()]
+    rows, env, charts = run_stability(spec, args.out, accept=accept, thresholds=Thresholds(args.clump, args.noise),
+                                      base_dir=base, quiet=args.quiet)
+    first = list(spec.grid)[0]
+    for e in env:
+        others = ", ".join(f"{k}={v}" for k, v in e.items() if k not in ("method", "tried", "failures")
+                           and not k.startswith("largest_"))
+        best = e[f"largest_acceptable_{first}"]
+        print(f"{e['method'] or 'base'}{' (' + others + ')' if others else ''}: largest {'/'.join(accept)} "
+              f"{first} = {best if best is not None else 'none'} (tried {e['tried']}; failures: {e['failures'] or '-'})")
+    print(f"outcomes: {args.out}/stability.csv; envelope: {args.out}/envelope.csv; maps: "
+          + ", ".join(str(c) for c in charts))
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
@@ -337,6 +357,31 @@ def build_parser() -> argparse.ArgumentParser:
     cv.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler")
     cv.add_argument("--quiet", "-q", action="store_true", help="no line per run")
     cv.set_defaults(func=cmd_converge, grid=[], zip=False, retry_failed=False)
+    sb = sub.add_parser("stability", help="stability map: outcomes over axes and methods, the stable envelope",
+                        description="Runs EXP over the axes (every combination) for each method (a sweep: cached, "
+                        "resumable), classifies each run (stable, noisy, clumped, lost, penetrated, blew_up; "
+                        "sphframe/outcomes.py) and gives, per method, the largest acceptable value of the first "
+                        "axis (docs/stability.md).  Runs need snapshots for the clump and noise measures.")
+    sb.add_argument("experiment", help="experiment file, or sweep file (YAML/TOML with `experiment:`)")
+    sb.add_argument("--axis", dest="grid", action="append", default=[], metavar="PATH=V1,V2,...",
+                    help="an axis of the map; the first is the one whose largest stable value is reported")
+    sb.add_argument("--method", action="append", default=[], metavar="NAME[:PATH=VALUE,...]",
+                    help="a method: a preset (see `sphframe study --help`) or overrides; repeat")
+    sb.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override for every run")
+    sb.add_argument("--metric", action="append", default=[], metavar="NAME[:OPTION=VALUE,...]",
+                    help="more metrics for the results table")
+    sb.add_argument("--accept", default="stable", help="outcomes that count as stable for the envelope "
+                    "(comma-separated, default stable; e.g. stable,noisy)")
+    sb.add_argument("--clump", type=float, default=0.5, help="a pair closer than this many dx is a clump (default 0.5)")
+    sb.add_argument("--noise", type=float, default=1e-3,
+                    help="density scatter / rho0 above which a run is noisy (default 1e-3)")
+    sb.add_argument("--out", "-o", default="stability", help="folder (default ./stability)")
+    sb.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
+    sb.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
+                    help="numba threads per run (default 1)")
+    sb.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler")
+    sb.add_argument("--quiet", "-q", action="store_true", help="no line per run")
+    sb.set_defaults(func=cmd_stability, zip=False, retry_failed=False)
     return p
 
 
