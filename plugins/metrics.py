@@ -11,11 +11,20 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, create_model
 
 from sphframe.analysis.reference import reference_data
 from sphframe.interfaces import Metric, MetricConfig, MetricUnavailable
 from sphframe.registry import hookimpl
+
+def _variant(base, config_base, type_name, doc, unit="-", **attrs):
+    """A metric class deriving from ``base``, named ``type_name``, whose Config is ``config_base``
+    with ``type`` fixed to the name (for families of metrics that differ in one attribute)."""
+    config = create_model(f"{type_name}_config", __base__=config_base,
+                          type=(Literal[type_name], type_name))  # type: ignore[valid-type]
+    return type(type_name, (base,), {"__doc__": doc, "__module__": __name__, "type_name": type_name,
+                                     "Config": config, "unit": unit, **attrs})
+
 
 def _attr(run, key):
     value = run.attrs.get(key)
@@ -94,7 +103,13 @@ class _OvertoppingConfig(MetricConfig):
 
 
 class _Overtopping(Metric):
-    """Base of the overtopping metrics: ``sphframe analyse``'s statistics over waves n1..n2."""
+    """Base of the overtopping metrics: ``sphframe analyse``'s statistics over waves n1..n2; the
+    value is the ``attribute`` of its OvertoppingStatistics."""
+
+    attribute = "mu"
+
+    def compute(self, run):
+        return getattr(self.statistics(run).stats, self.attribute)
 
     def statistics(self, run):
         from sphframe.analysis.run import RunAnalysisError, analyse_run
@@ -116,61 +131,14 @@ class _Overtopping(Metric):
         return ov
 
 
-class MuConfig(_OvertoppingConfig):
-    type: Literal["mu"] = "mu"
-
-
-class Mu(_Overtopping):
-    """Dimensionless mean overtopping mu = Q / (H sqrt(g H)) over waves n1..n2 (-)."""
-
-    type_name = "mu"
-    Config = MuConfig
-
-    def compute(self, run):
-        return self.statistics(run).stats.mu
-
-
-class QConfig(_OvertoppingConfig):
-    type: Literal["q"] = "q"
-
-
-class Q(_Overtopping):
-    """Mean overtopping discharge Q over waves n1..n2 (m^3/s per m)."""
-
-    type_name = "q"
-    Config = QConfig
-    unit = "m^3/s/m"
-
-    def compute(self, run):
-        return self.statistics(run).stats.Q
-
-
-class SigmaConfig(_OvertoppingConfig):
-    type: Literal["sigma"] = "sigma"
-
-
-class Sigma(_Overtopping):
-    """Standard deviation of the per-wave mu_i over waves n1..n2 (-)."""
-
-    type_name = "sigma"
-    Config = SigmaConfig
-
-    def compute(self, run):
-        return self.statistics(run).stats.sigma
-
-
-class SigmaOverMuConfig(_OvertoppingConfig):
-    type: Literal["sigma_over_mu"] = "sigma_over_mu"
-
-
-class SigmaOverMu(_Overtopping):
-    """Coefficient of variation sigma / mu of the per-wave overtopping (-)."""
-
-    type_name = "sigma_over_mu"
-    Config = SigmaOverMuConfig
-
-    def compute(self, run):
-        return self.statistics(run).stats.cv
+Mu = _variant(_Overtopping, _OvertoppingConfig, "mu", "Dimensionless mean overtopping mu = Q / (H sqrt(g H)) "
+               "over waves n1..n2 (-).", attribute="mu")
+Q = _variant(_Overtopping, _OvertoppingConfig, "q", "Mean overtopping discharge Q over waves n1..n2 (m^3/s per m).",
+             unit="m^3/s/m", attribute="Q")
+Sigma = _variant(_Overtopping, _OvertoppingConfig, "sigma", "Standard deviation of the per-wave mu_i over waves "
+                 "n1..n2 (-).", attribute="sigma")
+SigmaOverMu = _variant(_Overtopping, _OvertoppingConfig, "sigma_over_mu", "Coefficient of variation sigma / mu "
+                       "of the per-wave overtopping (-).", attribute="cv")
 
 
 # ---- probes --------------------------------------------------------------------------------------
@@ -308,7 +276,16 @@ class _OutcomeConfig(MetricConfig):
 
 
 class _Outcome(Metric):
-    """Base of the stability metrics: sphframe.outcomes.classify of the run, shared by them."""
+    """Base of the stability metrics: sphframe.outcomes.classify of the run, shared by them; the
+    value is the ``attribute`` of the Classification."""
+
+    attribute = "min_pair"
+
+    def compute(self, run):
+        value = getattr(self.classification(run), self.attribute)
+        if value != value:
+            raise MetricUnavailable("no snapshot with fluid particles (output.snapshots: false?)")
+        return value
 
     def classification(self, run):
         from sphframe.outcomes import Thresholds, classify
@@ -336,38 +313,10 @@ class Outcome(_Outcome):
         return float(SEVERITY.index(self.classification(run).outcome))
 
 
-class MinPairConfig(_OutcomeConfig):
-    type: Literal["min_pair_distance"] = "min_pair_distance"
-
-
-class MinPairDistance(_Outcome):
-    """Smallest distance between two fluid particles over the snapshots, in units of dx (-)."""
-
-    type_name = "min_pair_distance"
-    Config = MinPairConfig
-
-    def compute(self, run):
-        value = self.classification(run).min_pair
-        if value != value:
-            raise MetricUnavailable("no snapshot with two fluid particles (output.snapshots: false?)")
-        return value
-
-
-class DensityNoiseConfig(_OutcomeConfig):
-    type: Literal["density_noise"] = "density_noise"
-
-
-class DensityNoise(_Outcome):
-    """Largest RMS local density scatter (rho_i - neighbourhood mean) / rho0 over the snapshots (-)."""
-
-    type_name = "density_noise"
-    Config = DensityNoiseConfig
-
-    def compute(self, run):
-        value = self.classification(run).max_noise
-        if value != value:
-            raise MetricUnavailable("no snapshot with fluid particles (output.snapshots: false?)")
-        return value
+MinPairDistance = _variant(_Outcome, _OutcomeConfig, "min_pair_distance", "Smallest distance between two fluid "
+                           "particles over the snapshots, in units of dx (-).", attribute="min_pair")
+DensityNoise = _variant(_Outcome, _OutcomeConfig, "density_noise", "Largest RMS local density scatter (rho_i - "
+                        "neighbourhood mean) / rho0 over the snapshots (-).", attribute="max_noise")
 
 
 METRICS = (WallTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, MaxPressure, FrontRms,

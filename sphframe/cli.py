@@ -238,6 +238,15 @@ def cmd_stability(args) -> int:
     return 0
 
 
+def _cluster_options(parser):
+    """Where a sweep's runs go: a local cluster's size, or a running scheduler."""
+    parser.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
+    parser.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
+                        help="numba threads per run (default 1)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
@@ -325,11 +334,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--metric", action="append", default=[], metavar="NAME[:OPTION=VALUE,...]",
                     help="a metric plugin (`sphframe plugins`), e.g. --metric mu --metric gauge_height:column=eta_x6")
     sw.add_argument("--out", "-o", default="sweep", help="sweep folder: runs/, results.csv (default ./sweep)")
-    sw.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
-    sw.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
-                    help="numba threads per run (default 1)")
-    sw.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                    help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+    _cluster_options(sw)
     sw.add_argument("--retry-failed", action="store_true", help="rerun points whose cached run blew up")
     sw.add_argument("--quiet", "-q", action="store_true", help="no line per run, only the summary")
     sw.set_defaults(func=cmd_sweep)
@@ -351,10 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="assess each of several methods (presets or overrides)")
     cv.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", help="override for every run")
     cv.add_argument("--out", "-o", default="converge", help="folder (default ./converge)")
-    cv.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
-    cv.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
-                    help="numba threads per run (default 1)")
-    cv.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler")
+    _cluster_options(cv)
     cv.add_argument("--quiet", "-q", action="store_true", help="no line per run")
     cv.set_defaults(func=cmd_converge, grid=[], zip=False, retry_failed=False)
     sb = sub.add_parser("stability", help="stability map: outcomes over axes and methods, the stable envelope",
@@ -376,10 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--noise", type=float, default=1e-3,
                     help="density scatter / rho0 above which a run is noisy (default 1e-3)")
     sb.add_argument("--out", "-o", default="stability", help="folder (default ./stability)")
-    sb.add_argument("--workers", type=int, default=None, help="local cluster: worker processes (default 2)")
-    sb.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=None,
-                    help="numba threads per run (default 1)")
-    sb.add_argument("--scheduler", default=None, metavar="ADDRESS", help="a running Dask scheduler")
+    _cluster_options(sb)
     sb.add_argument("--quiet", "-q", action="store_true", help="no line per run")
     sb.set_defaults(func=cmd_stability, zip=False, retry_failed=False)
     return p

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .config import ExperimentError
+from .sweep import is_finite_number
 from .convergence import convergence_chart, convergence_table, recommend_level
 
 
@@ -66,19 +67,12 @@ def series_of(rows, metrics, axes) -> list[Series]:
     for m in metrics:
         for g in groups:
             sel = [r for r in rows if tuple(r.get(a) for a in axes) == g and r["status"] == "completed"
-                   and _finite(r.get(m.name))]
+                   and is_finite_number(r.get(m.name))]
             sel.sort(key=lambda r: -float(r["dx"]))
             walls = [max(float(r["wall_s"]) - float(r.get("first_step_s") or 0.0), 1e-3) for r in sel]
             out.append(Series(m.name, m.unit, dict(zip(axes, g)), [float(r["dx"]) for r in sel],
                               [float(r[m.name]) for r in sel], walls, sel))
     return out
-
-
-def _finite(v) -> bool:
-    try:
-        return math.isfinite(float(v))
-    except (TypeError, ValueError):
-        return False
 
 
 def assess(series: Series, tolerance: float, out: Path) -> dict:
@@ -151,8 +145,8 @@ def report(summary: list[dict], tolerance: float) -> str:
         if "kind" not in r:
             lines.append(f"{head}: {r['note']}")
             continue
-        ext = f"{r['phi_ext']:.5g}" if _finite(r["phi_ext"]) else "none (not monotone)"
-        gci = f"GCI {100 * r['gci_fine']:.2g} %" if _finite(r["gci_fine"]) else "GCI n/a"
+        ext = f"{r['phi_ext']:.5g}" if is_finite_number(r["phi_ext"]) else "none (not monotone)"
+        gci = f"GCI {100 * r['gci_fine']:.2g} %" if is_finite_number(r["gci_fine"]) else "GCI n/a"
         lines.append(f"{head}: {r['kind']}, p = {r['p']:.3g} (triples: {r['p_triples']}); finest "
                      f"{r['phi_fine']:.5g} +- {r['band']:.2g} ({gci}); extrapolated {ext}")
         lines.append(f"  recommended dx (tolerance {100 * tolerance:g} %): {r['recommended_dx']:g} m "

@@ -21,6 +21,7 @@ import math
 from pathlib import Path
 
 from .config import ExperimentError
+from .sweep import is_finite_number
 from .outcomes import SEVERITY, Thresholds, classify
 
 COLOURS = {"stable": "#2ca02c", "noisy": "#bcbd22", "clumped": "#ff7f0e", "lost": "#9467bd",
@@ -72,14 +73,14 @@ def map_chart(path: Path, rows, axes: list[str], method: str):
 
     sel = [r for r in rows if r["method"] == method]
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    walls = [float(r["wall_s"]) for r in sel if _finite(r.get("wall_s"))] or [1.0]
+    walls = [float(r["wall_s"]) for r in sel if is_finite_number(r.get("wall_s"))] or [1.0]
     for outcome in list(SEVERITY) + ["invalid", "error"]:
         pts = [r for r in sel if r["outcome"] == outcome]
         if not pts:
             continue
         xs = [float(r[axes[0]]) for r in pts]
         ys = [float(r[axes[1]]) if len(axes) > 1 else 0.0 for r in pts]
-        area = [30 + 300 * (float(r["wall_s"]) / max(walls) if _finite(r.get("wall_s")) else 0.1) for r in pts]
+        area = [30 + 300 * (float(r["wall_s"]) / max(walls) if is_finite_number(r.get("wall_s")) else 0.1) for r in pts]
         ax.scatter(xs, ys, s=area, c=COLOURS[outcome], label=outcome, edgecolors="k", linewidths=0.5)
     ax.set_xlabel(axes[0])
     ax.set_ylabel(axes[1] if len(axes) > 1 else "")
@@ -90,13 +91,6 @@ def map_chart(path: Path, rows, axes: list[str], method: str):
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
-
-
-def _finite(v) -> bool:
-    try:
-        return math.isfinite(float(v))
-    except (TypeError, ValueError):
-        return False
 
 
 def _write(path: Path, rows: list[dict]):

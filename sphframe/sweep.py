@@ -473,6 +473,14 @@ def fmt_duration(s: float) -> str:
     return f"{h}:{m:02d}:{sec:02d}" if h else f"{m:02d}:{sec:02d}"
 
 
+def is_finite_number(v) -> bool:
+    """True for a value that reads as a finite float (a table cell, a metric)."""
+    try:
+        return math.isfinite(float(v))
+    except (TypeError, ValueError):
+        return False
+
+
 def _fmt(v) -> str:
     try:
         return f"{float(v):.4g}"
