@@ -22,5 +22,3 @@ probes:
 time:
   end: 0.4             # s  (T = t sqrt(2g/L) = 4.6)
   output_interval: 0.02
-output:
-  overwrite: true

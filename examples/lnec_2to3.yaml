@@ -58,5 +58,3 @@ stability:
 time:
   end: 60.0                    # s (paper)
   output_interval: 0.5
-output:
-  overwrite: true

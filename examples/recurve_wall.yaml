@@ -56,5 +56,3 @@ stability:
 time:
   end: 35.0                    # s (paper)
   output_interval: 0.25
-output:
-  overwrite: true

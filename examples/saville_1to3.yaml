@@ -70,5 +70,3 @@ stability:
 time:
   end: 50.0                    # s (paper)
   output_interval: 0.5
-output:
-  overwrite: true

@@ -1,22 +1,25 @@
 """One HDF5 file per run (layout in docs/output.md).
 
-/                      attrs: sphframe_version, plugins (JSON), experiment (JSON), created,
-                              status ('running' | 'completed' | 'failed'), message, steps, time,
-                              wall_time, dim, dx, h, c0, rho0
+/                      attrs: sphframe_version, plugins (JSON), experiment (JSON), created, run_id,
+                              status ('running' | 'completed' | 'failed' | 'interrupted'), message,
+                              steps, time, wall_time, resumes, dim, dx, h, c0, rho0
 /particles             datasets: pid, kind, mass (static, in pid order)
 /snapshots/<NNNNNN>    attrs: time (s), step; datasets pos (dim, N), vel (dim, N), rho, pressure
-                       (particles in pid order)
+                       (particles in pid order; attrs units)
 /probes/<name>         dataset (n_samples, 1 + n_columns): time then the columns;
                        attrs columns, units (JSON lists), type, config (JSON)
 /meta/<key>            attrs: derived quantities reported by plugins (e.g. wavemaker strokes)
 
-The file is flushed after every snapshot, so a run that stops (blow-up, Ctrl-C) keeps all that
-was written.
+The file is flushed after every snapshot, so a run that stops (blow-up, a signal, a full disk)
+keeps all that was written.  Beside it: ``<stem>.xdmf`` (sphframe.xdmf) and, with a ``checkpoint:``
+section, ``<stem>.ckpt.h5`` (sphframe.checkpoint).
 """
 from __future__ import annotations
 
 import datetime as _dt
 import json
+import os
+import uuid
 from pathlib import Path
 
 import h5py
@@ -25,6 +28,28 @@ import numpy as np
 
 class OutputError(RuntimeError):
     pass
+
+
+class DiskFull(OutputError):
+    """Too little room for the next write.  The writer stops before HDF5 would fail half-way
+    through a write (which leaves a file it cannot open, and can crash the process)."""
+
+
+UNITS = {"pos": "m", "vel": "m/s", "rho": "kg/m^3", "pressure": "Pa"}  # of the snapshot datasets
+_MARGIN = 64 * 1024  # bytes kept free for closing a file: root attributes, the lost table, metadata
+
+
+def free_bytes(path, size: int = 0) -> int:
+    """Bytes a file at ``path`` (now ``size`` bytes) can still grow by: free space on its file system,
+    and the process's file-size limit (RLIMIT_FSIZE, `ulimit -f`)."""
+    import resource
+
+    st = os.statvfs(Path(path).parent)
+    free = st.f_bavail * st.f_frsize
+    soft = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    if soft != resource.RLIM_INFINITY:
+        free = min(free, soft - size)
+    return free
 
 
 def versions(registry) -> dict:
@@ -43,29 +68,82 @@ def versions(registry) -> dict:
     return out
 
 
+def held_by_writer(path) -> bool:
+    """True when another process has the HDF5 file ``path`` open for writing (it holds the lock)."""
+    try:
+        h5py.File(path, "r", locking=True).close()
+    except OSError as exc:
+        return "lock" in str(exc).lower()
+    return False
+
+
 class OutputWriter:
-    def __init__(self, path: str | Path, overwrite: bool = False):
+    """Writes one run file.  A new file is created exclusively (two runs never both write it); with
+    ``overwrite`` an existing one is left alone while the run writes ``<name>.tmp-<pid>`` beside it,
+    moved over it when the run ends.  ``resume=True`` opens an existing file to append to it (see
+    :meth:`resume_at`).  Every write first checks that it fits (:class:`DiskFull` otherwise)."""
+
+    def __init__(self, path: str | Path, overwrite: bool = False, resume: bool = False):
         self.path = Path(path)
-        if self.path.exists() and not overwrite:
-            raise OutputError(
-                f"output file {self.path} already exists: set output.overwrite: true "
-                f"(or --overwrite / --set output.path=NEW.h5) to replace it")
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.f = h5py.File(self.path, "w")
-        self.f.attrs["status"] = "running"
-        self.f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
+        self._tmp: Path | None = None
         self._probes: dict[str, h5py.Dataset] = {}
         self._buffers: dict[str, list] = {}
+        self._snapshots: list[tuple[str, float]] = []  # (group, time s), for the XDMF file
         self.n_snapshots = 0
+        self._shape = None  # (dim, particles), once known
+        if resume:
+            try:
+                self.f = h5py.File(self.path, "a")
+            except OSError as exc:
+                raise OutputError(f"cannot reopen {self.path} to resume it: {exc}") from None
+            self._shape = int(self.f.attrs["dim"]), int(self.f.attrs["n_particles"])
+            return
+        if self.path.exists():
+            if not overwrite:
+                raise OutputError(
+                    f"output file {self.path} already exists: set output.overwrite: true "
+                    f"(or --overwrite / --set output.path=NEW.h5) to replace it")
+            if held_by_writer(self.path):
+                raise OutputError(f"output file {self.path} is being written by another run (it holds the "
+                                  f"file's lock): not replaced; wait for that run or choose another -o")
+            self._tmp = self.path.with_name(f"{self.path.name}.tmp-{os.getpid()}")
+            self._tmp.unlink(missing_ok=True)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        try:
+            self.f = h5py.File(self._tmp or self.path, "x")
+        except FileExistsError:
+            raise OutputError(f"output file {self.path} was created by another run just now: not "
+                              f"replaced; choose another -o") from None
+        self.f.attrs["status"] = "running"
+        self.f.attrs["created"] = _dt.datetime.now(_dt.timezone.utc).isoformat()
+        self.f.attrs["run_id"] = uuid.uuid4().hex
+
+    @property
+    def run_id(self) -> str:
+        return str(self.f.attrs.get("run_id", ""))
+
+    @property
+    def writing_to(self) -> Path:
+        """The file being written: ``path``, or the temporary file of an overwrite."""
+        return self._tmp or self.path
+
+    def _room(self, nbytes: int, what: str):
+        reserve = _MARGIN + sum(8 * ds.chunks[0] * ds.shape[1] for ds in self._probes.values())
+        free = free_bytes(self.writing_to, self.f.id.get_filesize())
+        if free < nbytes + reserve:
+            raise DiskFull(f"disk full: {what} needs {(nbytes + reserve) / 1e6:.3g} MB, "
+                           f"{max(free, 0) / 1e6:.3g} MB left for {self.writing_to}")
 
     # ---- metadata --------------------------------------------------------------------------------
     def write_header(self, experiment_json: str, version_info: dict, attrs: dict, static: dict):
+        self._room(sum(np.asarray(v).nbytes for v in static.values()) + len(experiment_json), "the header")
         f = self.f
         f.attrs["experiment"] = experiment_json
         f.attrs["plugins"] = json.dumps(version_info)
         f.attrs["sphframe_version"] = version_info.get("sphframe", "")
         for k, v in attrs.items():
             f.attrs[k] = v
+        self._shape = int(attrs["dim"]), int(attrs["n_particles"])
         g = f.create_group("particles")
         for k, v in static.items():
             g.create_dataset(k, data=v)
@@ -79,14 +157,44 @@ class OutputWriter:
         for k, v in values.items():
             g.attrs[k] = v
 
+    def resume_at(self, n_snapshots: int, probe_rows: dict[str, int]):
+        """Continue the file from a checkpoint taken when it held ``n_snapshots`` snapshots and
+        ``probe_rows[name]`` rows of each probe: what was written after it goes, so that nothing is
+        written twice."""
+        snaps = self.f["snapshots"]
+        for key in list(snaps):
+            if int(key) >= n_snapshots:
+                del snaps[key]
+        self._snapshots = [(k, float(snaps[k].attrs["time"])) for k in sorted(snaps)]
+        self.n_snapshots = n_snapshots
+        for name, rows in probe_rows.items():
+            ds = self._probes[name] = self.f["probes"][name]
+            ds.resize(rows, axis=0)
+            self._buffers[name] = []
+        self.f.attrs["status"] = "running"
+        self.f.attrs["message"] = ""
+        self.f.attrs["resumes"] = int(self.f.attrs.get("resumes", 0)) + 1
+        self.f.flush()
+
     # ---- data ------------------------------------------------------------------------------------
     def snapshot(self, step: int, time: float, fields: dict):
-        g = self.f["snapshots"].create_group(f"{self.n_snapshots:06d}")
+        self._room(sum(v.nbytes for v in fields.values()) + 16 * 1024, f"snapshot {self.n_snapshots}")
+        key = f"{self.n_snapshots:06d}"
+        g = self.f["snapshots"].create_group(key)
         g.attrs["time"] = time
         g.attrs["step"] = step
         for k, v in fields.items():
-            g.create_dataset(k, data=v)
+            ds = g.create_dataset(k, data=v)
+            if k in UNITS:
+                ds.attrs["units"] = UNITS[k]
         self.n_snapshots += 1
+        self._snapshots.append((key, float(time)))
+        self.flush()
+        if self._tmp is None:  # (an overwrite's XDMF file is written when its file is in place)
+            self.write_xdmf()
+
+    def flush(self):
+        """Probe rows and everything else to disk."""
         self.flush_probes()
         self.f.flush()
 
@@ -102,28 +210,35 @@ class OutputWriter:
         self._probes[probe.name] = ds
         self._buffers[probe.name] = []
 
+    def probe_rows(self) -> dict[str, int]:
+        """Rows of each probe in the file and in the buffer."""
+        return {name: ds.shape[0] + len(self._buffers[name]) for name, ds in self._probes.items()}
+
     def probe_row(self, name: str, time: float, row):
         self._buffers[name].append((time, *row))
         if len(self._buffers[name]) >= 256:
             self._flush_probe(name)
 
-    def _flush_probe(self, name):
+    def _flush_probe(self, name, check: bool = True):
         rows = self._buffers[name]
         if not rows:
             return
         ds = self._probes[name]
+        if check:
+            self._room(8 * len(rows) * ds.shape[1], f"probe {name}")
         n = ds.shape[0]
         ds.resize(n + len(rows), axis=0)
         ds[n:] = np.asarray(rows, float)
         rows.clear()
 
-    def flush_probes(self):
+    def flush_probes(self, check: bool = True):
         for name in self._probes:
-            self._flush_probe(name)
+            self._flush_probe(name, check)
 
     def write_lost(self, rows):
         """The ``lost`` table: one row per removed fluid particle (time s, step, pid, x, y, z m) and
         the reason in ``lost_reason`` (stability.lost_particles: remove); empty when none was."""
+        self._room(sum(64 + len(r[6]) for r in rows), "the lost table")
         if "lost" in self.f:
             del self.f["lost"], self.f["lost_reason"]
         data = np.array([r[:6] for r in rows], float).reshape(-1, 6)
@@ -132,16 +247,42 @@ class OutputWriter:
         ds.attrs["units"] = json.dumps(["s", "-", "-", "m", "m", "m"])
         self.f.create_dataset("lost_reason", data=[r[6] for r in rows], dtype=h5py.string_dtype())
 
+    def write_xdmf(self):
+        """``<stem>.xdmf`` beside the file: its snapshots for ParaView (sphframe.xdmf)."""
+        from .xdmf import write_xdmf_file, xdmf_path, xdmf_text
+
+        if self._shape is None:
+            return
+        text = xdmf_text(self.path.name, *self._shape, self._snapshots)
+        try:
+            write_xdmf_file(xdmf_path(self.path), text)
+        except OSError as exc:
+            raise DiskFull(f"cannot write {xdmf_path(self.path)}: {exc.strerror}") from None
+
     def close(self, status: str, message: str = "", **attrs):
+        """Mark the file (its rows are flushed into the reserve every write kept), close it, move an
+        overwrite's file into place (unless another run now writes the target: then it stays
+        beside it, and the message says so) and write the XDMF file."""
         if self.f is None:
             return
-        self.flush_probes()
+        self.flush_probes(check=False)
+        if self._tmp is not None and held_by_writer(self.path):
+            message += (f" (not moved over {self.path}, which another run is writing: this run's "
+                        f"file is {self._tmp})")
+            self.path, self._tmp = self._tmp, None
         self.f.attrs["status"] = status
         self.f.attrs["message"] = message
         for k, v in attrs.items():
             self.f.attrs[k] = v
         self.f.close()
         self.f = None
+        if self._tmp is not None:
+            os.replace(self._tmp, self.path)
+            self._tmp = None
+        try:
+            self.write_xdmf()
+        except DiskFull:
+            pass  # the run file is complete; the viewer's index can be rebuilt (sphframe.xdmf.write_xdmf)
 
 
 def open_run(path):
