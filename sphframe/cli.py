@@ -1,8 +1,9 @@
 """Command line: ``sphframe run|validate|plugins|schema|analyse|render``.
 
-Errors in the user's input (experiment, overrides, existing output) print one clear message and exit
-with status 2; a run that blows up prints the diagnostic and exits with status 3 (its output file
-keeps everything written so far).
+Errors in the user's input (experiment, overrides, existing output, a refused resume) print one clear
+message and exit with status 2; a run that blows up or fills the disk prints the diagnostic and exits
+with status 3 (its output file keeps everything written so far); a run stopped by SIGTERM / SIGINT
+exits with 143 / 130 and says how to resume it.
 """
 from __future__ import annotations
 
@@ -28,21 +29,46 @@ def _progress_printer(stream):
     return show
 
 
+def _resume_command(args) -> str:
+    import shlex
+
+    parts = ["sphframe", "run", args.experiment] + [f"--set {shlex.quote(a)}" for a in args.set]
+    if args.output:
+        parts += ["-o", args.output]
+    return " ".join(parts + ["--resume"])
+
+
 def cmd_run(args) -> int:
-    from .simulation import Simulation, SimulationError
+    from .checkpoint import check_resume
+    from .output import DiskFull
+    from .simulation import RunInterrupted, Simulation, SimulationError, output_path_of
 
     exp = load_experiment(args.experiment, args.set)
+    if args.resume:
+        if args.overwrite:
+            raise ExperimentError("--resume continues the output file; --overwrite would replace it: give one")
+        check_resume(exp, output_path_of(exp, args.output))  # before building: refusals are immediate
     sim = Simulation(exp, overwrite=True if args.overwrite else None, output_path=args.output)
     s = sim.state
     print(f"{exp.name}: {s.n} particles ({s.count(0)} fluid), dx = {exp.dx} m, h = {sim.ctx.h:.4g} m, "
           f"c0 = {sim.ctx.c0:.4g} m/s; {exp.kernel.type} / {exp.viscosity.type} / {exp.boundary.type} / "
-          f"{exp.integrator.type}; output {sim.output_path()}")
+          f"{exp.integrator.type}; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
     try:
         result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
-                         progress_every=args.progress_every)
+                         progress_every=args.progress_every, resume=args.resume)
     except SimulationError as exc:
         print(f"\nrun stopped: {exc}\noutput so far kept in {sim.output_path()}", file=sys.stderr)
         return 3
+    except DiskFull as exc:
+        print(f"\nrun stopped: {exc}; output so far kept in {sim.output_path()} (status failed)", file=sys.stderr)
+        return 3
+    except RunInterrupted as exc:
+        if exc.checkpoint is not None:
+            how = f"checkpoint {exc.checkpoint}; resume with: {_resume_command(args)}"
+        else:
+            how = "no checkpoint (add a `checkpoint:` section to make a run resumable)"
+        print(f"\n{exc}: output so far kept in {sim.output_path()}; {how}", file=sys.stderr)
+        return 128 + exc.signum
     print(f"\ndone: {result.steps} steps to t = {result.time:.4g} s in {result.wall_time:.1f} s wall "
           f"({s.n * result.steps / max(result.wall_time, 1e-9) / 1e6:.2f} M particle-steps/s); "
           f"output {result.output}")
@@ -220,7 +246,9 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                    help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file)")
     r.add_argument("--output", "-o", default=None, help="output HDF5 file (default from the experiment)")
-    r.add_argument("--overwrite", action="store_true", help="replace an existing output file")
+    r.add_argument("--overwrite", action="store_true", help="replace an existing output file (when this run ends)")
+    r.add_argument("--resume", action="store_true",
+                   help="continue the run of the output file from its checkpoint (same experiment and --set)")
     r.add_argument("--quiet", "-q", action="store_true", help="no progress display")
     r.add_argument("--progress-every", type=float, default=2.0, help="seconds between progress lines")
     r.set_defaults(func=cmd_run)

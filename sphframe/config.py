@@ -142,6 +142,18 @@ class Output(_Model):
     snapshots: bool = Field(True, description="write particle snapshots")
 
 
+class Checkpoint(_Model):
+    """Restart files: the full state of the run, written beside its output as ``<stem>.ckpt.h5``
+    (replaced atomically each time), from which ``sphframe run EXP --resume`` continues bit for bit.
+    A run with this section also writes one when it stops by SIGTERM or SIGINT; with neither
+    interval set, that is the only time it writes one."""
+
+    interval: float | None = Field(None, gt=0.0, description="simulated time between checkpoints (s); "
+                                   "default none")
+    wall_interval: float | None = Field(None, gt=0.0, description="wall-clock time between checkpoints "
+                                        "(s); default none")
+
+
 _BASE_FIELDS: dict[str, Any] = dict(
     name=(str, Field(min_length=1, description="experiment name (used for the output file)")),
     dim=(Literal[2, 3], Field(2, description="spatial dimension (-)")),
@@ -184,6 +196,7 @@ _BASE_FIELDS: dict[str, Any] = dict(
     relaxation=(Relaxation, Field(default_factory=Relaxation, description="initial settling phase")),
     stability=(Stability, Field(default_factory=Stability, description="blow-up detection")),
     output=(Output, Field(default_factory=Output, description="HDF5 output")),
+    checkpoint=(Checkpoint | None, Field(None, description="restart files for --resume (default off)")),
 )
 
 _DEFAULTS = {"kernel": "quadratic", "viscosity": "sps", "boundary": "repulsive",

@@ -13,8 +13,11 @@ One time step, as orchestrated by the integrator (Python calls a handful of comp
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import math
+import signal
+import threading
 import time as _time
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,13 +32,25 @@ from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
 from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
-from .output import OutputWriter, versions
+from .checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
+from .output import DiskFull, OutputError, OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, LOST
 from .registry import PluginError, get_registry
 
 
 class SimulationError(RuntimeError):
     """The run became unphysical; the message says what failed, where and when."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """The run stopped at a step boundary on SIGTERM or SIGINT; its file is marked ``interrupted``.
+    ``signum``: the signal; ``checkpoint``: the checkpoint to resume from (None without a
+    ``checkpoint:`` section)."""
+
+    def __init__(self, message: str, signum: int, checkpoint: Path | None = None):
+        super().__init__(message)
+        self.signum = signum
+        self.checkpoint = checkpoint
 
 
 @dataclass
@@ -122,6 +137,18 @@ def _make_mover(kinematics, group_id: int, dim: int):
                     normal[2, i] = nz
 
     return move
+
+
+def output_path_of(exp, output_path=None) -> Path:
+    """The run file of ``exp``: ``output_path``, else ``output.path``, else ``<name>.h5`` (relative
+    paths from the experiment file's folder)."""
+    if output_path is not None:
+        return Path(output_path)
+    p = Path(exp.output.path) if exp.output.path else Path(f"{exp.name}.h5")
+    src = getattr(exp, "_source_path", None)
+    if not p.is_absolute() and src is not None:
+        p = Path(src).parent / p
+    return p
 
 
 def _instantiate(registry, family, config):
@@ -388,16 +415,7 @@ class Simulation:
 
     # ---- output ------------------------------------------------------------------------------------
     def output_path(self) -> Path:
-        if self._output_path is not None:
-            return Path(self._output_path)
-        if self.exp.output.path:
-            p = Path(self.exp.output.path)
-        else:
-            p = Path(f"{self.exp.name}.h5")
-        src = getattr(self.exp, "_source_path", None)
-        if not p.is_absolute() and src is not None:
-            p = Path(src).parent / p
-        return p
+        return output_path_of(self.exp, self._output_path)
 
     def snapshot_fields(self):
         s = self.state
@@ -422,94 +440,213 @@ class Simulation:
             writer.write_meta(f"wavemaker_{k}", wm.summary(self.ctx))
 
     # ---- the run loop ------------------------------------------------------------------------------
-    def run(self, progress=None, progress_every: float = 2.0, write: bool = True) -> RunResult:
-        exp = self.exp
-        t_end = exp.time.end
-        writer = None
-        if write:
-            overwrite = exp.output.overwrite if self._overwrite is None else self._overwrite
-            writer = OutputWriter(self.output_path(), overwrite=overwrite)
-            self._header(writer)
-            for p in self.probes:
-                writer.add_probe(p)
-        self.writer = writer
-        next_probe = [self.time for _ in self.probes]
-        next_snap = self.time
-        last_snap = -math.inf
-        check_every = exp.stability.check_every
-        shepard = exp.shepard_every
-        relax_end = exp.relaxation.duration
-        relax_tau = exp.relaxation.time_scale or max(relax_end, 1e-30) / 10.0
-        max_steps = exp.time.max_steps
-        t0 = _time.perf_counter()
-        last_report = t0
-        sim_t0 = self.time
-        status, message = "completed", ""
-        n = self.state.n
-        first_step = math.nan  # wall time of the first step (holds a new loop's compilation)
+    def run(self, progress=None, progress_every: float = 2.0, write: bool = True,
+            resume: bool = False) -> RunResult:
+        """Integrate to ``time.end``, writing the output file (none with ``write=False``).
+
+        ``resume=True`` continues the run of the existing output file from its checkpoint, bit for
+        bit, appending to that file; the experiment must be the one the file was run with
+        (:func:`sphframe.checkpoint.check_resume`).  While run() runs in the main thread, SIGTERM
+        and SIGINT stop it at the next step boundary: the file is flushed, a checkpoint written
+        (with a ``checkpoint:`` section), the file marked ``interrupted`` and
+        :class:`RunInterrupted` raised; a second signal stops at once."""
+        self._open(write, resume)
+        status, message = "failed", "the run stopped without an error message"
         try:
-            while True:
-                for k, p in enumerate(self.probes):
-                    if self.time >= next_probe[k] - 1e-12:
-                        row = p.sample(self)
-                        if writer is not None:
-                            writer.probe_row(p.name, self.time, row)
-                        while next_probe[k] <= self.time + 1e-12:
-                            next_probe[k] += p.interval
-                if writer is not None and exp.output.snapshots and self.time >= next_snap - 1e-12:
-                    writer.snapshot(self.step_count, self.time, self.snapshot_fields())
-                    last_snap = self.time
-                    while next_snap <= self.time + 1e-12:
-                        next_snap += exp.time.output_interval
-                if self.time >= t_end - 1e-12 or (max_steps is not None and self.step_count >= max_steps):
-                    break
-                self.sort_memory_if_due()
-                self.dt = self.integrator.step(self)
-                self.time += self.dt
-                self.step_count += 1
-                if first_step != first_step:
-                    first_step = _time.perf_counter() - t0
-                if self.time < relax_end:
-                    damp_velocities(self.state.vel, self.state.kind, math.exp(-self.dt / relax_tau))
-                if shepard and self.step_count % shepard == 0:
-                    self.filter_density()
-                if self.step_count % check_every == 0:
-                    self.check()
-                self.on_step()
-                if progress is not None:
-                    now = _time.perf_counter()
-                    if now - last_report >= progress_every:
-                        last_report = now
-                        progress(self._progress_info(now - t0, sim_t0, n))
-            if writer is not None and exp.output.snapshots and self.time > last_snap:
-                writer.snapshot(self.step_count, self.time, self.snapshot_fields())
+            with self._signals_caught():
+                self._loop(progress, progress_every)
+            status, message = "completed", ""
         except SimulationError as exc:
             status, message = "failed", str(exc)
             raise
-        except KeyboardInterrupt:
-            status, message = "interrupted", f"interrupted at t = {self.time:.6g} s"
+        except KeyboardInterrupt as exc:  # RunInterrupted, or a second signal
+            status, message = "interrupted", str(exc) or f"interrupted at t = {self.time:.6g} s"
+            raise
+        except OutputError as exc:  # a full disk
+            status, message = "failed", f"t = {self.time:.6g} s: {exc}"
             raise
         except Exception as exc:  # anything else (a plugin's bug, memory, disk) is not a completed run
             status, message = "failed", f"t = {self.time:.6g} s: {type(exc).__name__}: {exc}"
             raise
         finally:
-            wall = _time.perf_counter() - t0
-            if writer is not None:
-                writer.write_lost(self.lost)
-                writer.close(status, message, steps=self.step_count, time=self.time, wall_time=wall,
-                             evaluations=self.evaluations, n_lost=len(self.lost),
-                             first_step_wall=first_step if first_step == first_step else 0.0)
-            self.wall_time = wall
-        result = RunResult(status, self.step_count, self.time, wall, writer.path if writer else None,
-                           particles=n, message=message, lost=len(self.lost))
+            self._close(status, message)
+        writer = self.writer
+        result = RunResult(status, self.step_count, self.time, self.wall_time, writer.path if writer else None,
+                           particles=self.state.n, message=message, lost=len(self.lost))
         if progress is not None:
-            progress(self._progress_info(wall, sim_t0, n))
+            progress(self._progress_info())
         return result
 
-    def _progress_info(self, wall, sim_t0, n):
-        done = self.time - sim_t0
+    def _open(self, write: bool, resume: bool):
+        """Open (or reopen) the output and set the probe, snapshot and checkpoint schedules."""
+        exp = self.exp
+        self.writer = None
+        self._t0 = self._checkpoint_wall = _time.perf_counter()
+        self._checkpoint_step = -1
+        if resume:
+            if not write:
+                raise ValueError("resume=True continues an output file: it needs write=True")
+            path = self.output_path()
+            ckpt = check_resume(exp, path)
+            saved = load_checkpoint(self, ckpt)
+            self.writer = OutputWriter(path, resume=True)
+            self.writer.resume_at(saved["n_snapshots"], saved["probe_rows"])
+        else:
+            if write:
+                overwrite = exp.output.overwrite if self._overwrite is None else self._overwrite
+                self.writer = OutputWriter(self.output_path(), overwrite=overwrite)
+                self._header(self.writer)
+                for p in self.probes:
+                    self.writer.add_probe(p)
+            self.next_probe = [self.time for _ in self.probes]
+            self.next_snap = self.time
+            self.last_snap = -math.inf
+            c = exp.checkpoint
+            self.next_checkpoint = self.time + (c.interval if c is not None and c.interval else 0.0)
+            self._wall_before = 0.0
+            self._first_step_wall = math.nan  # the first step's wall time (holds a new loop's compilation)
+        self._session = (self.time, self.step_count)
+        self._relax_tau = exp.relaxation.time_scale or max(exp.relaxation.duration, 1e-30) / 10.0
+
+    def _loop(self, progress, progress_every):
+        last_report = self._t0
+        while True:
+            self._sample_probes()
+            self._snapshot(due=True)
+            if self._finished():
+                break
+            self._step()
+            self._checkpoint_if_due()
+            if self._stop_signal is not None:
+                self._stop_by_signal()
+            if progress is not None:
+                now = _time.perf_counter()
+                if now - last_report >= progress_every:
+                    last_report = now
+                    progress(self._progress_info())
+        if self.time > self.last_snap:
+            self._snapshot(due=False)
+
+    def _sample_probes(self):
+        for k, p in enumerate(self.probes):
+            if self.time >= self.next_probe[k] - 1e-12:
+                row = p.sample(self)
+                if self.writer is not None:
+                    self.writer.probe_row(p.name, self.time, row)
+                while self.next_probe[k] <= self.time + 1e-12:
+                    self.next_probe[k] += p.interval
+
+    def _snapshot(self, due: bool):
+        """A snapshot when its time has come (``due``), or now."""
+        if self.writer is None or not self.exp.output.snapshots:
+            return
+        if due and self.time < self.next_snap - 1e-12:
+            return
+        self.writer.snapshot(self.step_count, self.time, self.snapshot_fields())
+        self.last_snap = self.time
+        while self.next_snap <= self.time + 1e-12:
+            self.next_snap += self.exp.time.output_interval
+
+    def _finished(self) -> bool:
+        max_steps = self.exp.time.max_steps
+        return self.time >= self.exp.time.end - 1e-12 or (max_steps is not None and self.step_count >= max_steps)
+
+    def _step(self):
+        """One time step and what follows it: damping, Shepard filter, checks, ``on_step``."""
+        exp = self.exp
+        self.sort_memory_if_due()
+        self.dt = self.integrator.step(self)
+        self.time += self.dt
+        self.step_count += 1
+        if self._first_step_wall != self._first_step_wall:
+            self._first_step_wall = _time.perf_counter() - self._t0
+        if self.time < exp.relaxation.duration:
+            damp_velocities(self.state.vel, self.state.kind, math.exp(-self.dt / self._relax_tau))
+        if exp.shepard_every and self.step_count % exp.shepard_every == 0:
+            self.filter_density()
+        if self.step_count % exp.stability.check_every == 0:
+            self.check()
+        self.on_step()
+
+    # ---- checkpoints and signals --------------------------------------------------------------------
+    def write_checkpoint(self) -> Path:
+        """Write the checkpoint now (at a step boundary, with the output open): ``<stem>.ckpt.h5``."""
+        wall_so_far = self._wall_before + (_time.perf_counter() - self._t0)
+        keep, self._wall_before = self._wall_before, wall_so_far  # saved: the wall time up to here
+        try:
+            path = save_checkpoint(self, checkpoint_path(self.writer.path), self.writer)
+        finally:
+            self._wall_before = keep
+        self._checkpoint_step = self.step_count
+        self._checkpoint_wall = _time.perf_counter()
+        return path
+
+    def _checkpoint_if_due(self):
+        c = self.exp.checkpoint
+        if c is None or self.writer is None:
+            return
+        due = c.wall_interval is not None and _time.perf_counter() - self._checkpoint_wall >= c.wall_interval
+        if c.interval is not None and self.time >= self.next_checkpoint - 1e-12:
+            while self.next_checkpoint <= self.time + 1e-12:
+                self.next_checkpoint += c.interval
+            due = True
+        if due:
+            self.write_checkpoint()
+
+    def _stop_by_signal(self):
+        name = signal.Signals(self._stop_signal).name
+        ckpt = None
+        if self.writer is not None and self.exp.checkpoint is not None:
+            ckpt = checkpoint_path(self.writer.path)
+            if self._checkpoint_step != self.step_count:
+                self.write_checkpoint()
+        raise RunInterrupted(f"interrupted by {name} at t = {self.time:.6g} s, step {self.step_count}",
+                             signum=self._stop_signal, checkpoint=ckpt)
+
+    @contextlib.contextmanager
+    def _signals_caught(self):
+        """SIGTERM and SIGINT set ``_stop_signal`` (the loop stops at the next step boundary); a second
+        one raises KeyboardInterrupt at once.  Only in the main thread; the previous handlers return."""
+        self._stop_signal = None
+        if threading.current_thread() is not threading.main_thread():
+            yield
+            return
+
+        def handler(signum, frame):
+            if self._stop_signal is not None:
+                raise KeyboardInterrupt(f"stopped by a second {signal.Signals(signum).name}")
+            self._stop_signal = signum
+
+        previous = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}
+        for sig in previous:
+            signal.signal(sig, handler)
+        try:
+            yield
+        finally:
+            for sig, old in previous.items():
+                signal.signal(sig, old if old is not None else signal.SIG_DFL)
+
+    def _close(self, status: str, message: str):
+        self.wall_time = self._wall_before + (_time.perf_counter() - self._t0)
+        w = self.writer
+        if w is None:
+            return
+        try:
+            w.write_lost(self.lost)
+        except DiskFull as exc:
+            message += f" (lost table not written: {exc})"
+        first = self._first_step_wall
+        w.close(status, message, steps=self.step_count, time=self.time, wall_time=self.wall_time,
+                evaluations=self.evaluations, n_lost=len(self.lost), first_step_wall=first if first == first else 0.0)
+        if status == "completed":
+            checkpoint_path(w.path).unlink(missing_ok=True)  # nothing is left to resume
+
+    def _progress_info(self):
+        wall = _time.perf_counter() - self._t0  # of this session (a resumed run starts a new one)
+        t0, steps0 = self._session
+        done = self.time - t0
         remaining = self.exp.time.end - self.time
         eta = wall / done * remaining if done > 0 else float("nan")
+        rate = self.state.n * (self.step_count - steps0) / wall if wall > 0 else 0.0
         return dict(time=self.time, end=self.exp.time.end, dt=self.dt, steps=self.step_count,
-                    particle_steps_per_s=n * self.step_count / wall if wall > 0 else 0.0, eta=eta,
-                    wall=wall, lost=len(self.lost))
+                    particle_steps_per_s=rate, eta=eta, wall=wall, lost=len(self.lost))
