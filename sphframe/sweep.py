@@ -15,7 +15,8 @@ family, computed from each finished run file).  ``run_sweep(spec, out)``:
 4. the rest run on Dask (``run_point``, one run per worker at a time): a ``LocalCluster`` of
    ``workers`` processes with numba pinned to ``threads_per_worker`` threads before it loads, or the
    cluster at ``scheduler``.  A run writes ``<key>.partial.h5`` and renames it when it ends, so a
-   sweep killed halfway resumes where it was.  A worker that dies is retried once (the scheduler's
+   sweep killed halfway resumes where it was (a run cut short continues from its checkpoint when
+   the experiment has a ``checkpoint:`` section).  A worker that dies is retried once (the scheduler's
    ``allowed-failures``), then the row is failed with the reason;
 5. ``<out>/results.csv`` (one row per point: the axis values, key, status, source, every metric,
    wall time, particles, threads, message, notes) is rewritten atomically as rows finish, and one
@@ -198,9 +199,9 @@ def _plugins_used(exp) -> list[tuple[str, Any]]:
 
 
 def run_key(exp, registry) -> str:
-    """Content hash of a run: the validated experiment (output path and overwrite flag left out),
-    the versions of sphframe, numba, numpy and of each plugin the experiment uses, and a digest of
-    the source files a run executes (sphframe's core and those plugins' modules)."""
+    """Content hash of a run: the validated experiment (output path, overwrite flag and checkpoint
+    section left out), the versions of sphframe, numba, numpy and of each plugin the experiment uses,
+    and a digest of the source files a run executes (sphframe's core and those plugins' modules)."""
     import inspect
     import sys
     from importlib import metadata
@@ -209,6 +210,7 @@ def run_key(exp, registry) -> str:
 
     data = exp.model_dump(mode="json")
     data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
+    data.pop("checkpoint", None)  # restart files change how a run survives, not what it computes
     versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
     files = [Path(__file__).with_name(f"{m}.py") for m in _RUN_MODULES]
     for family, cfg in _plugins_used(exp):
@@ -226,25 +228,36 @@ def run_key(exp, registry) -> str:
 # ---- one run (on a worker) -----------------------------------------------------------------------
 def run_point(experiment: dict, path: str, threads: int) -> dict:
     """Run one validated experiment (as JSON) into ``path`` (written as ``.partial.h5``, renamed at
-    the end); returns ``{status, message}``.  Runs on a Dask worker."""
+    the end); returns ``{status, message}``.  A ``.partial.h5`` left by a killed run resumes from its
+    checkpoint when it has one (experiments with a ``checkpoint:`` section).  Runs on a Dask worker."""
     import numba
 
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
+    from .checkpoint import ResumeError, check_resume, checkpoint_path
     from .simulation import Simulation, SimulationError
+    from .xdmf import write_xdmf, xdmf_path
 
     final = Path(path)
     partial = final.with_name(final.stem + ".partial.h5")
     try:
-        sim = Simulation(validate(experiment, f"run {final.stem}"), output_path=partial, overwrite=True)
+        exp = validate(experiment, f"run {final.stem}")
+        sim = Simulation(exp, output_path=partial, overwrite=True)
     except ExperimentError as exc:
         return {"status": "invalid", "message": str(exc)}
     try:
-        sim.run()
+        resume = checkpoint_path(partial).exists() and bool(check_resume(exp, partial))
+    except ResumeError:
+        resume = False  # another run's leftovers: start over
+    try:
+        sim.run(resume=resume)
     except SimulationError:
         pass  # the file says what failed, where and when
     except Exception as exc:  # not a property of the point: nothing is cached, a rerun tries again
         return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+    checkpoint_path(partial).unlink(missing_ok=True)
     os.replace(partial, final)
+    xdmf_path(partial).unlink(missing_ok=True)
+    write_xdmf(final)
     return {"status": "done", "message": ""}
 
 

@@ -201,3 +201,51 @@ def test_variant_axes_are_bundles_of_overrides():
     assert points[2].overrides == TINY + ["xsph_epsilon=0.5", "dx=0.01"]
     with pytest.raises(ExperimentError, match="variants.config"):
         expand(spec(variants={"config": {}}))
+
+
+def test_run_point_resumes_a_partial_run_from_its_checkpoint(tmp_path):
+    """A run cut short leaves <key>.partial.h5 and its checkpoint: the next run_point continues it
+    (bit for bit) instead of starting over; an experiment without checkpoints starts over."""
+    import h5py
+
+    from sphframe.checkpoint import checkpoint_path
+    from sphframe.config import validate
+    from sphframe.simulation import Simulation
+    from sphframe.sweep import run_point
+
+    data = prepare_one(TINY + ["checkpoint={interval: 0.01}"])
+
+    class Cut(Simulation):
+        def on_step(self):
+            if self.time >= 0.015:
+                raise RuntimeError("worker killed")
+
+    assert run_point(data, str(tmp_path / "a" / "k.h5"), 1)["status"] == "done"
+    (tmp_path / "b").mkdir()
+    partial = tmp_path / "b" / "k.partial.h5"
+    with pytest.raises(RuntimeError):
+        Cut(validate(data), output_path=partial).run()
+    assert checkpoint_path(partial).exists()
+    assert run_point(data, str(tmp_path / "b" / "k.h5"), 1)["status"] == "done"
+    assert sorted(p.name for p in (tmp_path / "b").iterdir()) == ["k.h5", "k.xdmf"]
+    assert "k.h5:/snapshots/000001/pos" in (tmp_path / "b" / "k.xdmf").read_text()
+    with h5py.File(tmp_path / "a" / "k.h5") as a, h5py.File(tmp_path / "b" / "k.h5") as b:
+        assert b.attrs["resumes"] == 1 and b.attrs["status"] == a.attrs["status"] == "completed"
+        assert np.array_equal(a["snapshots/000001/pos"][...], b["snapshots/000001/pos"][...])
+        assert np.array_equal(a["probes/front"][...], b["probes/front"][...])
+    # without a checkpoint section the leftover partial file is replaced by a fresh run
+    plain = prepare_one(TINY)
+    (tmp_path / "c").mkdir()
+    with pytest.raises(RuntimeError):
+        Cut(validate(plain), output_path=tmp_path / "c" / "k.partial.h5").run()
+    assert run_point(plain, str(tmp_path / "c" / "k.h5"), 1)["status"] == "done"
+    with h5py.File(tmp_path / "c" / "k.h5") as c:
+        assert "resumes" not in c.attrs and c.attrs["status"] == "completed"
+    assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["k.h5", "k.xdmf"]
+
+
+def prepare_one(sets):
+    """The validated experiment (as JSON) of the dam break with ``sets``, as a sweep hands it to a worker."""
+    from sphframe.config import load_experiment
+
+    return load_experiment(DAM, sets).model_dump(mode="json")
