@@ -107,7 +107,7 @@ class CrashAt(Simulation):
 
 
 PROBES = ("probes=[{type: front, name: front, interval: 0.005, band: [0.0, 0.05]}, {type: energy, interval: 0.01}, "
-          "{type: overtopping, name: over, x: 0.16, interval: 0.002}, {type: monitor, interval: 0.004}]")
+          "{type: overtopping, name: over, x: 0.145, interval: 0.002}, {type: monitor, interval: 0.004}]")
 
 
 def experiment(out, *sets):
@@ -135,7 +135,8 @@ def test_restore_then_continue_is_bit_for_bit(tmp_path, sets):
     assert_same_run(ref, cut)
     with h5py.File(cut) as f:
         assert f.attrs["resumes"] == 1
-        assert f["probes/over"][-1, 1] > 0.0  # the stateful probe counted water (its state was restored)
+        over = f["probes/over"][...]  # water crosses its section before and after the checkpoint
+        assert over[over[:, 0] < 0.01, 1].max() > 0.0 and over[over[:, 0] > 0.01, 3].min() > 0.0
     assert not checkpoint_path(cut).exists()
 
 
