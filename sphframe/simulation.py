@@ -450,9 +450,9 @@ class Simulation:
         and SIGINT stop it at the next step boundary: the file is flushed, a checkpoint written
         (with a ``checkpoint:`` section), the file marked ``interrupted`` and
         :class:`RunInterrupted` raised; a second signal stops at once."""
-        self._open(write, resume)
         status, message = "failed", "the run stopped without an error message"
         try:
+            self._open(write, resume)
             with self._signals_caught():
                 self._loop(progress, progress_every)
             status, message = "completed", ""
@@ -483,6 +483,8 @@ class Simulation:
         self.writer = None
         self._t0 = self._checkpoint_wall = _time.perf_counter()
         self._checkpoint_step = -1
+        self._wall_before = 0.0  # wall time of the sessions before this one (a resumed run)
+        self._first_step_wall = math.nan  # the first step's wall time (holds a new loop's compilation)
         if resume:
             if not write:
                 raise ValueError("resume=True continues an output file: it needs write=True")
@@ -503,8 +505,6 @@ class Simulation:
             self.last_snap = -math.inf
             c = exp.checkpoint
             self.next_checkpoint = self.time + (c.interval if c is not None and c.interval else 0.0)
-            self._wall_before = 0.0
-            self._first_step_wall = math.nan  # the first step's wall time (holds a new loop's compilation)
         self._session = (self.time, self.step_count)
         self._relax_tau = exp.relaxation.time_scale or max(exp.relaxation.duration, 1e-30) / 10.0
 
@@ -606,7 +606,7 @@ class Simulation:
     @contextlib.contextmanager
     def _signals_caught(self):
         """SIGTERM and SIGINT set ``_stop_signal`` (the loop stops at the next step boundary); a second
-        one raises KeyboardInterrupt at once.  Only in the main thread; the previous handlers return."""
+        one raises RunInterrupted at once.  Only in the main thread; the previous handlers return."""
         self._stop_signal = None
         if threading.current_thread() is not threading.main_thread():
             yield
@@ -614,7 +614,8 @@ class Simulation:
 
         def handler(signum, frame):
             if self._stop_signal is not None:
-                raise KeyboardInterrupt(f"stopped by a second {signal.Signals(signum).name}")
+                raise RunInterrupted(f"stopped at once by a second {signal.Signals(signum).name} at t = "
+                                     f"{self.time:.6g} s", signum=signum)
             self._stop_signal = signum
 
         previous = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}

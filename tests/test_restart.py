@@ -140,6 +140,22 @@ def test_restore_then_continue_is_bit_for_bit(tmp_path, sets):
     assert not checkpoint_path(cut).exists()
 
 
+def test_wall_interval_checkpoints_and_a_completed_run_removes_its_checkpoint(tmp_path):
+    written = []
+
+    class Counting(Simulation):
+        def write_checkpoint(self):
+            written.append((self.step_count, super().write_checkpoint().exists()))
+            return written[-1]
+
+    out = tmp_path / "wall.h5"
+    exp = load_experiment(DAM, [f"dx={DX}", "time.end=0.002", f"output.path={out}",
+                                "checkpoint={wall_interval: 1.0e-6}"])  # every step
+    result = Counting(exp).run()
+    assert [s for s, _ in written] == list(range(1, result.steps + 1)) and all(ok for _, ok in written)
+    assert not checkpoint_path(out).exists() and not list(tmp_path.glob("*.tmp"))
+
+
 # ---- kill, signals and resume, through the CLI ----------------------------------------------------
 def test_sigkill_then_resume_is_bit_for_bit(tmp_path, reference):
     out = tmp_path / "killed.h5"
