@@ -96,7 +96,8 @@ class OutputWriter:
                 self.f = h5py.File(self.path, "a")
             except OSError as exc:
                 raise OutputError(f"cannot reopen {self.path} to resume it: {exc}") from None
-            self._shape = int(self.f.attrs["dim"]), int(self.f.attrs["n_particles"])
+            a = self.f.attrs
+            self._shape = (int(a["dim"]), int(a["n_particles"])) if "dim" in a and "n_particles" in a else None
             return
         if self.path.exists():
             if not overwrite:
@@ -143,7 +144,8 @@ class OutputWriter:
         f.attrs["sphframe_version"] = version_info.get("sphframe", "")
         for k, v in attrs.items():
             f.attrs[k] = v
-        self._shape = int(attrs["dim"]), int(attrs["n_particles"])
+        n = attrs.get("n_particles", len(next(iter(static.values()), ())))
+        self._shape = (int(attrs["dim"]), int(n)) if "dim" in attrs else None
         g = f.create_group("particles")
         for k, v in static.items():
             g.create_dataset(k, data=v)
