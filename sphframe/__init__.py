@@ -11,6 +11,7 @@ __version__ = "0.1.0"
 
 _LAZY = {
     "Simulation": "simulation", "SimulationError": "simulation", "RunResult": "simulation",
+    "RunInterrupted": "simulation",
     "load_experiment": "config", "make_experiment": "config", "experiment_model": "config",
     "ExperimentError": "config", "Kernel": "interfaces", "Viscosity": "interfaces",
     "Boundary": "interfaces", "Wavemaker": "interfaces", "Integrator": "interfaces",
