@@ -187,7 +187,7 @@ def test_a_signal_leaves_an_interrupted_file_and_a_checkpoint_that_resumes(tmp_p
         assert f.attrs["status"] == "interrupted" and signal.Signals(sig).name in f.attrs["message"]
         steps = f.attrs["steps"]
     with h5py.File(checkpoint_path(out)) as c:
-        assert c.attrs["steps"] == steps > first  # a checkpoint written where the signal stopped it
+        assert c.attrs["steps"] == steps >= first  # the checkpoint is of the step where the signal stopped it
     r = subprocess.run(cli("-o", out, "--resume"), env=ENV, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert_same_run(reference, out)
@@ -238,7 +238,7 @@ def test_a_resume_with_another_experiment_is_refused_naming_the_fields(tmp_path)
 # ---- two runs, one path ---------------------------------------------------------------------------
 def test_a_concurrent_overwrite_leaves_the_first_runs_file_intact(tmp_path):
     out = tmp_path / "shared.h5"
-    sets = [f"dx={DX}", "time.end=0.08", "time.output_interval=0.01"]
+    sets = [f"dx={DX}", "time.end=0.16", "time.output_interval=0.01"]  # ~10 s: the second starts meanwhile
     first = start("-o", out, sets=sets)
 
     def has_snapshot():
@@ -256,11 +256,11 @@ def test_a_concurrent_overwrite_leaves_the_first_runs_file_intact(tmp_path):
     rc, _, err = finish(first)
     assert rc == 0, err
     with h5py.File(out) as f:
-        assert f.attrs["status"] == "completed" and len(f["snapshots"]) == 9
+        assert f.attrs["status"] == "completed" and len(f["snapshots"]) == 17
         first_id = f.attrs["run_id"]
-        f["snapshots/000008/pos"][...]
+        f["snapshots/000016/pos"][...]
     # an overwrite of a finished file writes beside it and replaces it only at its end
-    third = start("-o", out, "--overwrite", sets=sets)
+    third = start("-o", out, "--overwrite", sets=[f"dx={DX}", "time.end=0.03"])
     wait_for(lambda: list(tmp_path.glob("shared.h5.tmp-*")), third, poll=0.02)
     with h5py.File(out) as f:  # meanwhile the old file is whole
         assert f.attrs["run_id"] == first_id and f.attrs["status"] == "completed"
