@@ -329,10 +329,12 @@ class Simulation:
                              self._cell_start, self._fill, self._order, self._outside)
 
     def sort_memory(self):
-        """Permute every per-particle array into cell order (improves locality of the pair loop)."""
+        """Permute every per-particle array into cell order (improves locality of the pair loop),
+        with the rates that carry over to the next evaluation (the lagged sub-particle stress)."""
         self.bin()
         s = self.state
-        self._permuter.apply([getattr(s, name) for name in s.PER_PARTICLE], self._order)
+        carried = [self.rates.tau] if self.rates.tau.shape[0] else []
+        self._permuter.apply([getattr(s, name) for name in s.PER_PARTICLE] + carried, self._order)
         self._list_valid = False
         self._sorted_at = self.step_count
 

@@ -60,3 +60,24 @@ def test_laminar_term_is_nu_laplacian():
     ax = sim.rates.acc[0, inner]
     assert np.median(ax) == pytest.approx(2 * a * nu, rel=0.05)
     assert np.abs(sim.rates.acc[1, inner]).max() < 1e-3 * 2 * a * nu + 1e-12
+
+
+def test_lagged_stress_follows_its_particle_when_memory_is_resorted():
+    """The lagged SPS stress is read by the next evaluation: a re-sort of particle memory must carry
+    it with the particles (it once stayed in place, so each particle used another's stress)."""
+    import numpy as np
+
+    from conftest import ROOT
+    from sphframe.config import load_experiment
+    from sphframe.simulation import Simulation
+
+    sim = Simulation(load_experiment(ROOT / "examples" / "dam_break_2d.yaml", ["dx=0.0073", "time.end=0.01"]))
+    for _ in range(30):
+        sim.time += sim.integrator.step(sim)
+    tau = sim.rates.tau
+    assert np.abs(tau).max() > 0
+    by_pid = tau[:, np.argsort(sim.state.pid)].copy()
+    order_before = sim.state.pid.copy()
+    sim.sort_memory()
+    assert not np.array_equal(order_before, sim.state.pid)  # memory order changed
+    assert np.array_equal(tau[:, np.argsort(sim.state.pid)], by_pid)
