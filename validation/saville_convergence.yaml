@@ -7,7 +7,8 @@
 #
 # Finer levels (--dx ... 0.07 0.05) reuse the finished ones from the sweep's cache.
 experiment: ../examples/saville_1to3.yaml
-set: [time.end=45.0, output.snapshots=false]    # waves 2-6 end by 42.6 s
+# waves 2-6 end by 42.6 s; a restart file every 5 min of wall time, so a killed sweep resumes its runs
+set: [time.end=45.0, output.snapshots=false, checkpoint.wall_interval=300]
 methods:
   # the wave-propagation settings of docs/validation.md
   recommended: [kernel.type=wendland_c2, h_factor=1.1, boundary.type=dynamic, density_diffusion=0.1]
