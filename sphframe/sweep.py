@@ -210,7 +210,6 @@ def run_key(exp, registry) -> str:
 
     data = exp.model_dump(mode="json")
     data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
-    data.pop("checkpoint", None)  # when restart files are written does not change the run
     data.pop("checkpoint", None)  # restart files change how a run survives, not what it computes
     versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
     files = [Path(__file__).with_name(f"{m}.py") for m in _RUN_MODULES]
