@@ -204,6 +204,42 @@ def _ramp(t_ramp: float):
     return ramp
 
 
+def piston_kinematics(signal, ramp, t0):
+    """The compiled kinematics of a piston face driven by ``signal(t) -> (X, U)`` (t from ``t0``):
+    every particle moves by r(t) X(t), with velocity dr X + r U, the normal stays +x."""
+
+    @njit
+    def kinematics(t_abs, x0, y0, z0):
+        t = t_abs - t0
+        r, dr = ramp(t)
+        X, U = signal(t)
+        return x0 + r * X, y0, z0, dr * X + r * U, 0.0, 0.0, 1.0, 0.0, 0.0
+
+    return kinematics
+
+
+def flap_kinematics(signal, ramp, t0, arm, y_hinge):
+    """The compiled kinematics of a flap hinged at ``y_hinge`` (m), ``arm`` (m) below the still-water
+    level, driven by ``signal(t) -> (X, U)``: the face rotates by theta = asin(r X / arm), so the
+    still-water-level point moves horizontally by exactly r(t) X(t); the normals rotate with it."""
+
+    @njit
+    def kinematics(t_abs, x0, y0, z0):
+        t = t_abs - t0
+        r, dr = ramp(t)
+        X, U = signal(t)
+        xs = r * X  # displacement of the still-water-level point (m)
+        us = dr * X + r * U
+        sin_th = xs / arm
+        cos_th = math.sqrt(1.0 - sin_th * sin_th)
+        dth = us / (arm * cos_th)
+        rad = y0 - y_hinge
+        return (x0 + rad * sin_th, y_hinge + rad * cos_th, z0,
+                rad * cos_th * dth, -rad * sin_th * dth, 0.0, cos_th, -sin_th, 0.0)
+
+    return kinematics
+
+
 # --------------------------------------------------------------------------------------------------
 class PistonConfig(_PaddleConfig):
     type: Literal["piston"] = "piston"
@@ -218,21 +254,22 @@ class Piston(_Paddle):
     def _transfer(self, kh, depth):
         return linear.piston_transfer(kh)
 
-    def build(self, ctx):
+    def signal(self, ctx):
+        """Compiled ``signal(t) -> (X, U)``: the unramped displacement (m) and velocity (m/s) of the face."""
         d = self.design(ctx)
         A, a2, om = d.amplitude, d.second_order_amplitude, d.omega
-        ramp = _ramp(d.ramp_time)
-        t0 = d.start_time
 
-        @njit
-        def kinematics(t_abs, x0, y0, z0):
-            t = t_abs - t0
-            r, dr = ramp(t)
+        @njit(inline="always")
+        def signal(t):
             X = A * math.sin(om * t) + a2 * math.sin(2.0 * om * t)
             U = A * om * math.cos(om * t) + 2.0 * om * a2 * math.cos(2.0 * om * t)
-            return x0 + r * X, y0, z0, dr * X + r * U, 0.0, 0.0, 1.0, 0.0, 0.0
+            return X, U
 
-        return kinematics
+        return signal
+
+    def build(self, ctx):
+        d = self.design(ctx)
+        return piston_kinematics(self.signal(ctx), _ramp(d.ramp_time), d.start_time)
 
 
 # --------------------------------------------------------------------------------------------------
@@ -264,28 +301,22 @@ class Flap(_Paddle):
                 f"assumes small rotations): lower the height/stroke, or hinge it deeper (hinge_below_bed)")
         return d
 
-    def build(self, ctx):
+    def signal(self, ctx):
+        """Compiled ``signal(t) -> (X, U)``: the unramped displacement (m) and velocity (m/s) of the
+        face's still-water-level point."""
         d = self.design(ctx)
         A, om = d.amplitude, d.omega
-        arm = d.depth + d.hinge_below_bed
-        y_hinge = d.bed - d.hinge_below_bed
-        ramp = _ramp(d.ramp_time)
-        t0 = d.start_time
 
-        @njit
-        def kinematics(t_abs, x0, y0, z0):
-            t = t_abs - t0
-            r, dr = ramp(t)
-            xs = r * A * math.sin(om * t)  # displacement of the still-water-level point (m)
-            us = dr * A * math.sin(om * t) + r * A * om * math.cos(om * t)
-            sin_th = xs / arm
-            cos_th = math.sqrt(1.0 - sin_th * sin_th)
-            dth = us / (arm * cos_th)
-            rad = y0 - y_hinge
-            return (x0 + rad * sin_th, y_hinge + rad * cos_th, z0,
-                    rad * cos_th * dth, -rad * sin_th * dth, 0.0, cos_th, -sin_th, 0.0)
+        @njit(inline="always")
+        def signal(t):
+            return A * math.sin(om * t), A * om * math.cos(om * t)
 
-        return kinematics
+        return signal
+
+    def build(self, ctx):
+        d = self.design(ctx)
+        return flap_kinematics(self.signal(ctx), _ramp(d.ramp_time), d.start_time,
+                               d.depth + d.hinge_below_bed, d.bed - d.hinge_below_bed)
 
 
 # --------------------------------------------------------------------------------------------------
