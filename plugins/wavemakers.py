@@ -28,6 +28,7 @@ from __future__ import annotations
 import abc
 import math
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Literal
 
 import numpy as np
@@ -37,6 +38,7 @@ from pydantic import Field, model_validator
 from sphframe.analysis import linear
 from sphframe.config import ExperimentError
 from sphframe.interfaces import PluginConfig, Wavemaker
+from sphframe.limits import MAX_SAMPLES
 from sphframe.registry import hookimpl
 
 
@@ -367,7 +369,378 @@ def _cosh_profile(kh, s):
     return np.cosh(kh * np.asarray(s)) / math.cosh(kh)
 
 
+# ==================================================================================================
+# irregular waves: a piston or a flap driven by a spectrum or by a displacement time series
+# ==================================================================================================
+MAX_SIGNAL_BYTES = 200_000_000  #: largest signal_file read (bytes)
+GRID_POINTS_PER_PERIOD = 40  #: samples of the stored signal per period of the highest component
+
+
+class _IrregularConfig(PluginConfig):
+    x: float = Field(0.0, description="horizontal position of the paddle face at rest (m); the water is "
+                     "on its +x side")
+    depth: float | None = Field(None, gt=0.0, description="still-water depth at the paddle (m); default: "
+                                "the experiment's reference depth")
+    top: float | None = Field(None, description="vertical coordinate of the paddle's top (m); default "
+                              "still_water_level + max(depth/2, 3 Hm0) (a signal file: 4 max|X| for 3 Hm0)")
+    spectrum: Literal["jonswap", "pierson_moskowitz"] | None = Field(
+        None, description="target spectrum of the waves (give it with hm0 and tp), or use signal_file")
+    hm0: float | None = Field(None, gt=0.0, description="target spectral wave height Hm0 = 4 sqrt(m0) (m) "
+                              "of the generated (linear, far-field) waves")
+    tp: float | None = Field(None, gt=0.0, description="peak period Tp (s); also the unit of ramp_periods "
+                             "(with a signal_file only needed for a ramp)")
+    gamma: float = Field(3.3, ge=1.0, le=20.0, description="JONSWAP peak enhancement factor (-)")
+    sigma_a: float = Field(0.07, gt=0.0, le=0.5, description="JONSWAP peak width below fp (-)")
+    sigma_b: float = Field(0.09, gt=0.0, le=0.5, description="JONSWAP peak width above fp (-)")
+    f_min: float | None = Field(None, gt=0.0, description="lowest generated frequency (Hz); default 0.5/tp")
+    f_max: float | None = Field(None, gt=0.0, description="highest generated frequency (Hz); default 3/tp")
+    n_components: int = Field(300, ge=1, le=10_000, description="number of components N between f_min and "
+                              "f_max, equally spaced by df = (f_max - f_min)/N; the signal repeats after "
+                              "1/df (120 Tp with the defaults)")
+    seed: int = Field(0, ge=0, description="seed of the random phases (-): the same seed gives the same waves")
+    signal_file: str | None = Field(None, description="CSV of the paddle's displacement at the still-water "
+                                    "level: columns t (s, from start_time) and X (m), optional header and "
+                                    "# comments; interpolated by cubic Hermite splines. A relative path is "
+                                    "taken from the experiment file's folder")
+    ramp_periods: float | None = Field(None, ge=0.0, description="half-cosine ramp over this many peak "
+                                       "periods (-); default 2 with a spectrum, 0 with a signal_file")
+    start_time: float = Field(0.0, ge=0.0, description="the paddle rests until this time, then starts its "
+                              "ramp (s)")
+
+    @model_validator(mode="after")
+    def _one_source(self):
+        given = self.model_fields_set
+        if (self.spectrum is None) == (self.signal_file is None):
+            which = "both" if self.spectrum is not None else "neither"
+            raise ValueError(f"give either spectrum (with hm0 and tp) or signal_file (a CSV of t, X); got {which}")
+        if self.spectrum is not None:
+            missing = [n for n in ("hm0", "tp") if getattr(self, n) is None]
+            if missing:
+                raise ValueError(f"spectrum: {self.spectrum} needs {' and '.join(missing)} (m, s)")
+            f_min = self.f_min if self.f_min is not None else 0.5 / self.tp
+            f_max = self.f_max if self.f_max is not None else 3.0 / self.tp
+            if not f_max > f_min:
+                raise ValueError(f"f_max = {f_max:.4g} Hz must be above f_min = {f_min:.4g} Hz")
+        else:
+            extra = sorted(given & {"hm0", "gamma", "sigma_a", "sigma_b", "f_min", "f_max", "n_components",
+                                    "seed"})
+            if extra:
+                raise ValueError(f"{', '.join(extra)}: only with a spectrum; a signal_file gives the motion itself")
+            if self.ramp_periods and self.tp is None:
+                raise ValueError("ramp_periods with a signal_file needs tp (s), the unit of the ramp")
+        return self
+
+
+@dataclass(frozen=True)
+class IrregularDesign:
+    """Derived quantities of an irregular paddle in a given scene (SI units)."""
+
+    type: str
+    source: str  # 'jonswap', 'pierson_moskowitz' or 'file <path>'
+    x: float
+    bed: float
+    still_water_level: float
+    top: float
+    depth: float
+    hm0: float  # target (spectrum) or 0 for a file (m)
+    tp: float  # peak period (s), 0 if unknown
+    n_components: int
+    df: float  # component spacing (Hz); 0 for a file
+    repeat_period: float  # 1/df (s); the file's duration for a file
+    f_min: float  # lowest and highest component (Hz); 0 for a file
+    f_max: float
+    seed: int
+    stroke: float  # max X - min X at the still-water level (m)
+    max_displacement: float  # max |X| (m)
+    max_velocity: float  # max |U| (m/s), ramp not included
+    ramp_time: float  # (s)
+    start_time: float  # (s)
+    hinge_below_bed: float  # l (m); 0 unless a flap
+    grid_interval: float  # the stored signal's sampling (s); a file's mean interval
+    grid_points: int
+
+
+@dataclass(frozen=True)
+class PaddleSignal:
+    """The displacement X (m) and velocity U (m/s) of the still-water-level point of a paddle, sampled at
+    the times ``t`` (s from the start of the motion); the compiled signal interpolates them by cubic
+    Hermite splines (exact X and U at the samples, C1 in between).  ``periodic``: t[-1] - t[0] is the
+    repeat period and the signal wraps (X[-1] = X[0]); otherwise it holds X[0] before t[0] and X[-1]
+    after t[-1], at rest.  ``components``: the linear components it was made from (None for a file)."""
+
+    t: np.ndarray
+    X: np.ndarray
+    U: np.ndarray
+    periodic: bool
+    components: object = None
+
+
+def _spectral_signal(c, depth, g, transfer) -> PaddleSignal:
+    """The paddle displacement of the components c (sphframe.analysis.spectra.WaveComponents) at depth h:
+    A_n = a_n / transfer(k_n h) (Biesel: far-field wave amplitude / paddle displacement amplitude at the
+    still-water level = H/S), X(t) = sum A_n sin(2 pi f_n t + phi_n), whose far-field elevation is
+    eta(t) = sum a_n cos(2 pi f_n t + phi_n) (the regular paddle's phase).  X and U on a uniform grid of
+    GRID_POINTS_PER_PERIOD samples per period of the highest component over the repeat period 1/df,
+    by one inverse FFT (exact: the frequencies are whole multiples of df)."""
+    k = np.asarray(linear.wavenumber(1.0 / c.frequencies, depth, g))
+    A = c.amplitudes / np.asarray(transfer(k * depth))
+    n = int(GRID_POINTS_PER_PERIOD * int(c.harmonics.max()))
+    if n > MAX_SAMPLES:
+        raise ExperimentError(f"the irregular signal would need {n:.3g} samples over its repeat period: use "
+                              f"fewer n_components or a lower f_max/f_min ratio")
+    spec = np.zeros(n, complex)
+    spec[c.harmonics] = A * np.exp(1j * c.phases)
+    omega = 2.0 * np.pi * np.arange(n) * c.df
+    X = np.imag(np.fft.ifft(spec)) * n
+    U = np.real(np.fft.ifft(spec * omega)) * n
+    t = np.arange(n + 1) / (n * c.df)
+    return PaddleSignal(t, np.r_[X, X[0]], np.r_[U, U[0]], True, c)
+
+
+def read_signal_file(path) -> PaddleSignal:
+    """A paddle signal from a CSV file of (t s, X m) rows (comma, semicolon or white space separated;
+    ``#`` comments and one header line allowed; further columns ignored).  Raises ExperimentError
+    naming the file and the fault: missing or unreadable, too large, a row that is not two numbers,
+    fewer than 2 rows, times not strictly increasing or negative, values not finite."""
+    p = Path(path)
+    label = f"wavemakers signal_file {str(path)!r}"
+    try:
+        size = p.stat().st_size
+        if size > MAX_SIGNAL_BYTES:
+            raise ExperimentError(f"{label}: {size / 1e6:.0f} MB, more than {MAX_SIGNAL_BYTES / 1e6:.0f} MB")
+        text = p.read_text()
+    except ExperimentError:
+        raise
+    except (OSError, UnicodeDecodeError) as exc:
+        reason = getattr(exc, "strerror", None) or str(exc)
+        raise ExperimentError(f"{label}: cannot read it ({reason})") from None
+    rows, header_seen = [], False
+    for lineno, line in enumerate(text.splitlines(), 1):
+        s = line.split("#", 1)[0].strip()
+        if not s:
+            continue
+        parts = [v for v in s.replace(",", " ").replace(";", " ").split()]
+        try:
+            if len(parts) < 2:
+                raise ValueError
+            rows.append((float(parts[0]), float(parts[1])))
+        except ValueError:
+            if not rows and not header_seen:
+                header_seen = True  # one header line before the data
+                continue
+            raise ExperimentError(f"{label}: line {lineno} is not two numbers t (s), X (m): {line.strip()[:60]!r}") \
+                from None
+    if len(rows) < 2:
+        raise ExperimentError(f"{label}: needs at least 2 rows of t (s), X (m); found {len(rows)}")
+    if len(rows) > MAX_SAMPLES:
+        raise ExperimentError(f"{label}: {len(rows):,} rows, more than {MAX_SAMPLES:,}")
+    data = np.asarray(rows, float)
+    t, X = data[:, 0], data[:, 1]
+    if not np.all(np.isfinite(data)):
+        i = int(np.argmin(np.isfinite(data).all(axis=1)))
+        raise ExperimentError(f"{label}: row {i + 1} has a value that is not finite: {rows[i]}")
+    if t[0] < 0:
+        raise ExperimentError(f"{label}: times must be >= 0 s (from start_time); the first is {t[0]:g} s")
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        i = int(np.argmax(steps <= 0))
+        raise ExperimentError(f"{label}: times must increase strictly; row {i + 2} (t = {t[i + 1]:g} s) does not "
+                              f"follow row {i + 1} (t = {t[i]:g} s)")
+    U = np.gradient(X, t, edge_order=2) if t.size >= 3 else np.full(2, (X[1] - X[0]) / (t[1] - t[0]))
+    return PaddleSignal(t, X, U, False, None)
+
+
+def compile_signal(sig: PaddleSignal):
+    """Compiled ``signal(t) -> (X, U)`` interpolating ``sig`` by cubic Hermite splines (t in s from the
+    start of the motion).  Uniformly sampled signals index their interval directly; others search it."""
+    tg, Xg, Ug = (np.ascontiguousarray(a, dtype=np.float64) for a in (sig.t, sig.X, sig.U))
+    n = tg.size - 1  # intervals
+    t_first, t_last = float(tg[0]), float(tg[-1])
+    step = (t_last - t_first) / n
+    uniform = bool(np.all(np.abs(np.diff(tg) - step) <= 1e-9 * max(step, 1e-300) + 1e-12 * abs(t_last)))
+    periodic = bool(sig.periodic)
+    span = t_last - t_first
+    inv_step = 1.0 / step
+
+    @njit(inline="always")
+    def signal(t):
+        s = t - t_first
+        if periodic:
+            s = s % span
+        elif s <= 0.0:
+            return Xg[0], 0.0
+        elif s >= span:
+            return Xg[n], 0.0
+        if uniform:
+            i = int(s * inv_step)
+            if i >= n:
+                i = n - 1
+            h = step
+            u = s * inv_step - i
+        else:
+            i = np.searchsorted(tg, t_first + s, side="right") - 1
+            if i < 0:
+                i = 0
+            elif i >= n:
+                i = n - 1
+            h = tg[i + 1] - tg[i]
+            u = (t_first + s - tg[i]) / h
+        x0, x1, v0, v1 = Xg[i], Xg[i + 1], Ug[i] * h, Ug[i + 1] * h
+        u2 = u * u
+        u3 = u2 * u
+        X = (2.0 * u3 - 3.0 * u2 + 1.0) * x0 + (u3 - 2.0 * u2 + u) * v0 + (3.0 * u2 - 2.0 * u3) * x1 + (u3 - u2) * v1
+        dX = (6.0 * u2 - 6.0 * u) * (x0 - x1) + (3.0 * u2 - 4.0 * u + 1.0) * v0 + (3.0 * u2 - 2.0 * u) * v1
+        return X, dX / h
+
+    return signal
+
+
+class _Irregular(Wavemaker):
+    """Common logic of the irregular paddles: the signal (from the spectrum or the file), its design."""
+
+    base_dir: Path | None = None  # folder of the experiment file (set by the Simulation) for signal_file
+
+    def __init__(self, config=None):
+        super().__init__(config)
+        self._cache = {}
+
+    def _hinge(self) -> float:
+        return 0.0
+
+    @abc.abstractmethod
+    def _transfer(self, kh, depth):
+        """Biesel's H/S (-) at relative depth kh (array)."""
+
+    def _label(self):
+        return f"wavemaker {self.type_name} at x = {self.config.x:g} m"
+
+    def signal_path(self) -> Path:
+        p = Path(self.config.signal_file)
+        if not p.is_absolute() and self.base_dir is not None:
+            p = Path(self.base_dir) / p
+        return p
+
+    def paddle_signal(self, ctx) -> tuple[PaddleSignal, float]:
+        """(the sampled paddle signal, the depth at the paddle), computed once per scene."""
+        c = self.config
+        depth = c.depth if c.depth is not None else ctx.depth
+        key = ("signal", depth, ctx.g)
+        if key not in self._cache:
+            if not depth > 0.0:
+                raise ExperimentError(f"{self._label()}: the depth at the paddle is {depth} m: set wavemakers.depth (m)")
+            if c.spectrum is not None:
+                from sphframe.analysis.spectra import random_phase_components
+
+                comps = random_phase_components(c.spectrum, c.hm0, c.tp, c.gamma, c.sigma_a, c.sigma_b, c.f_min,
+                                                c.f_max, c.n_components, c.seed)
+                sig = _spectral_signal(comps, depth, ctx.g, lambda kh: self._transfer(kh, depth))
+            else:
+                sig = read_signal_file(self.signal_path())
+            self._cache[key] = (sig, depth)
+        return self._cache[key]
+
+    def design(self, ctx) -> IrregularDesign:
+        c = self.config
+        sig, depth = self.paddle_signal(ctx)
+        comps = sig.components
+        ramp_periods = c.ramp_periods if c.ramp_periods is not None else (2.0 if c.spectrum else 0.0)
+        tp = c.tp or 0.0
+        xmax = float(np.max(np.abs(sig.X)))
+        if c.signal_file is not None and ramp_periods == 0.0 and abs(sig.X[0]) > 1e-3 * max(xmax, 1e-300):
+            raise ExperimentError(f"{self._label()}: signal_file {c.signal_file!r} starts at X = {sig.X[0]:.4g} m, "
+                                  f"not at the rest position 0: the paddle would jump; start the signal at 0 or "
+                                  f"give tp and ramp_periods")
+        swl = ctx.still_water_level
+        height = c.hm0 if c.hm0 is not None else 0.0
+        default_top = swl + max(0.5 * depth, 3.0 * height if comps is not None else 4.0 * xmax)
+        top = c.top if c.top is not None else default_top
+        if not top > swl:
+            raise ExperimentError(f"{self._label()}: top = {top:g} m must lie above the still-water level {swl:g} m: "
+                                  f"raise wavemakers.top")
+        source = c.spectrum if comps is not None else f"file {self.signal_path()}"
+        return IrregularDesign(
+            type=self.type_name, source=source, x=c.x, bed=swl - depth, still_water_level=swl, top=top, depth=depth,
+            hm0=height, tp=tp, n_components=int(comps.frequencies.size) if comps is not None else 0,
+            df=comps.df if comps is not None else 0.0,
+            repeat_period=comps.repeat_period if comps is not None else float(sig.t[-1] - sig.t[0]),
+            f_min=float(comps.frequencies[0]) if comps is not None else 0.0,
+            f_max=float(comps.frequencies[-1]) if comps is not None else 0.0,
+            seed=c.seed if comps is not None else 0, stroke=float(sig.X.max() - sig.X.min()), max_displacement=xmax,
+            max_velocity=float(np.max(np.abs(sig.U))), ramp_time=ramp_periods * tp, start_time=c.start_time,
+            hinge_below_bed=self._hinge(), grid_interval=float((sig.t[-1] - sig.t[0]) / (sig.t.size - 1)),
+            grid_points=int(sig.t.size))
+
+    def signal(self, ctx):
+        """Compiled ``signal(t) -> (X, U)`` of the still-water-level point (unramped, t from start_time)."""
+        return compile_signal(self.paddle_signal(ctx)[0])
+
+    def rest_polyline(self, ctx):
+        if ctx.dim != 2:
+            raise ExperimentError("wavemakers are 2D (scenes are 2D): use dim: 2")
+        d = self.design(ctx)
+        return np.array([[d.x, d.top], [d.x, d.bed]], float)
+
+    def summary(self, ctx):
+        out = asdict(self.design(ctx))
+        out["wavemaker"] = out.pop("type")
+        return out
+
+
+class IrregularPistonConfig(_IrregularConfig):
+    type: Literal["irregular_piston"] = "irregular_piston"
+
+
+class IrregularPiston(_Irregular):
+    """Piston making irregular waves: a JONSWAP/PM spectrum (random phases from a seed, first order through
+    Biesel's piston transfer function) or a displacement time series (signal_file)."""
+
+    type_name = "irregular_piston"
+    Config = IrregularPistonConfig
+
+    def _transfer(self, kh, depth):
+        return linear.piston_transfer(kh)
+
+    def build(self, ctx):
+        d = self.design(ctx)
+        return piston_kinematics(self.signal(ctx), _ramp(d.ramp_time), d.start_time)
+
+
+class IrregularFlapConfig(_IrregularConfig):
+    type: Literal["irregular_flap"] = "irregular_flap"
+    hinge_below_bed: float = Field(0.0, ge=0.0, description="depth of the hinge below the bed (m): 0 = "
+                                   "hinged at the bed")
+
+
+class IrregularFlap(_Irregular):
+    """Flap (hinged at or below the bed) making irregular waves from a spectrum or a signal_file; X is the
+    displacement of its still-water-level point."""
+
+    type_name = "irregular_flap"
+    Config = IrregularFlapConfig
+
+    def _hinge(self):
+        return self.config.hinge_below_bed
+
+    def _transfer(self, kh, depth):
+        return linear.piston_flap_transfer(kh, depth, self.config.hinge_below_bed)
+
+    def design(self, ctx):
+        d = super().design(ctx)
+        arm = d.depth + d.hinge_below_bed
+        if d.max_displacement > 0.5 * arm:
+            raise ExperimentError(
+                f"{self._label()}: the largest displacement {d.max_displacement:.4g} m at the still-water level "
+                f"turns the flap by more than 30 degrees about its hinge {arm:.4g} m below (linear theory assumes "
+                f"small rotations): lower hm0 (or the signal), or hinge it deeper (hinge_below_bed)")
+        return d
+
+    def build(self, ctx):
+        d = self.design(ctx)
+        return flap_kinematics(self.signal(ctx), _ramp(d.ramp_time), d.start_time,
+                               d.depth + d.hinge_below_bed, d.bed - d.hinge_below_bed)
+
+
 @hookimpl
 def sphframe_register(registry):
-    for cls in (Piston, Flap, Flexible):
+    for cls in (Piston, Flap, Flexible, IrregularPiston, IrregularFlap):
         registry.register(cls)

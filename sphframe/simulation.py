@@ -182,6 +182,10 @@ class Simulation:
             raise ExperimentError(str(exc)) from None
         self.probes += list(probes) + list(self.extra_probes())
         self._check_probes()
+        src = getattr(exp, "_source_path", None)
+        for wm in self.wavemakers:  # files named by a wavemaker (signal_file) are relative to the experiment's
+            if src is not None and hasattr(wm, "base_dir"):
+                wm.base_dir = Path(src).parent
 
         dim = exp.dim
         swl, depth = _scene_levels(exp)
