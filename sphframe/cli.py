@@ -115,7 +115,8 @@ def cmd_analyse(args) -> int:
 
     result = analyse_run(args.run, n1=args.n1, n2=args.n2, period=args.period, height=args.height,
                          wave_times=args.wave_times, hm0=args.hm0, cot_alpha=args.cot_alpha, rc=args.rc,
-                         lead=args.lead, threshold=args.threshold, n_harmonics=args.harmonics)
+                         lead=args.lead, threshold=args.threshold, n_harmonics=args.harmonics, tm=args.tm,
+                         toe_gauge=args.toe_gauge, wave_lag=args.wave_lag)
     print(result.report())
     if args.json:
         try:
@@ -244,7 +245,10 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Gauges (eta* columns): zero-crossing H, T and harmonic amplitudes; "
                        "overtopping probes: Q, mu = Q/(H sqrt(gH)), sigma, sigma/mu over waves n1..n2 "
                        "(boundaries t_first + (j - lead) T, or --wave-times) and the EurOtop smooth-slope "
-                       "band.  Values not given are taken from the run file where it has them.")
+                       "band.  Irregular waves (an irregular wavemaker, or --hm0/--tm given): Hm0, Tp, Tm-1,0, "
+                       "Tm01, Tm02 at each gauge, and per-wave overtopping volumes between the toe gauge's zero "
+                       "down-crossings (N_ow, Pov, Vmax, q) beside EurOtop's q band, Pov and Vmax.  Values not "
+                       "given are taken from the run file where it has them.")
     a.add_argument("run", help="run output (HDF5)")
     a.add_argument("--n1", type=int, default=2, help="first wave of the statistics (1-based, default 2)")
     a.add_argument("--n2", type=int, default=6, help="last wave of the statistics (inclusive, default 6)")
@@ -256,7 +260,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="waves start this many periods before the first overtopping event (default 0.25)")
     a.add_argument("--threshold", type=float, default=None,
                    help="cumulative volume marking the first overtopping event (m^3/m; default dx^2/2)")
-    a.add_argument("--hm0", type=float, default=None, help="EurOtop Hm0 at the toe (m; default H)")
+    a.add_argument("--hm0", type=float, default=None,
+                   help="EurOtop Hm0 at the toe (m; default: the toe gauge's spectral Hm0 for irregular waves, "
+                   "else H); giving it adds the irregular-wave analysis")
+    a.add_argument("--tm", type=float, default=None,
+                   help="EurOtop Tm-1,0 at the toe (s; default the toe gauge's); giving it adds the irregular-wave "
+                   "analysis (spectra at the gauges, per-wave volumes, Pov, Vmax)")
+    a.add_argument("--toe-gauge", default=None, metavar="COLUMN",
+                   help="irregular waves: the gauge (eta_x9.5 or probe/eta_x9.5) whose zero down-crossings bound the "
+                   "waves and whose spectrum gives Hm0, Tm-1,0 (default the gauge nearest the overtopping section, "
+                   "seaward)")
+    a.add_argument("--wave-lag", type=float, default=None,
+                   help="irregular waves: shift of the toe gauge's down-crossings (s; default the quiet lag)")
     a.add_argument("--cot-alpha", type=float, default=None, help="EurOtop: cotangent of the seaward slope (-)")
     a.add_argument("--rc", type=float, default=None,
                    help="EurOtop: crest freeboard Rc (m; default the probe's y_min minus the still-water level)")

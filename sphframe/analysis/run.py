@@ -46,11 +46,14 @@ from pathlib import Path
 import numpy as np
 
 from .linear import G
-from .overtopping import OvertoppingStatistics, eurotop_smooth_slope, mean_discharge, per_wave_statistics
+from .overtopping import (EurotopVolumes, IrregularOvertopping, OvertoppingStatistics, eurotop_overtopping_volumes,
+                          eurotop_smooth_slope, eurotop_smooth_slope_band, irregular_overtopping, mean_discharge,
+                          per_wave_statistics, quiet_lag, wave_boundaries)
+from .spectra import SpectralParameters, spectral_parameters, wave_spectrum
 from .waves import HarmonicResult, ZeroCrossingResult, harmonic_amplitudes, zero_crossing
 
-__all__ = ["RunAnalysisError", "GaugeAnalysis", "OvertoppingAnalysis", "WallForceSummary",
-           "RunAnalysis", "analyse_run", "read_run"]
+__all__ = ["RunAnalysisError", "GaugeAnalysis", "OvertoppingAnalysis", "WallForceSummary", "GaugeSpectrum",
+           "IrregularOvertoppingAnalysis", "RunAnalysis", "analyse_run", "read_run"]
 
 
 class RunAnalysisError(ValueError):
@@ -186,6 +189,37 @@ class WallForceSummary:
 
 
 @dataclass
+class GaugeSpectrum:
+    """Spectral parameters of one gauge (irregular waves): Welch spectrum from the waves' arrival."""
+
+    probe: str
+    column: str
+    x: float | None
+    t_start: float  # start of the analysed window (s): the first zero up-crossing of a wave >= 10 % of the highest
+    t_end: float
+    params: SpectralParameters | None
+    segment_duration: float | None  # Welch segment (s); resolution 1/segment
+    note: str = ""
+
+
+@dataclass
+class IrregularOvertoppingAnalysis:
+    """Wave-by-wave overtopping of an irregular sea at one overtopping probe, beside EurOtop (2018)."""
+
+    probe: str
+    toe: str | None  # the gauge whose zero down-crossings bound the waves ("probe/column")
+    boundaries: str  # how the wave boundaries were obtained
+    lag: float | None  # shift of the toe gauge's down-crossings (s)
+    stats: IrregularOvertopping | None
+    inputs: dict = field(default_factory=dict)  # Hm0, Tm10, cot_alpha, Rc: (value, source)
+    eurotop_mean: float | None = None  # q (m^3/s per m), eqs. 5.10-5.11
+    eurotop_design: float | None = None  # eqs. 5.12-5.13
+    eurotop_band: tuple | None = None  # (q5, q95) of the mean formula
+    eurotop_volumes: EurotopVolumes | None = None  # Pov, Weibull a, b, Vmax for the measured number of waves
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass
 class RunAnalysis:
     path: str
     status: str
@@ -197,6 +231,9 @@ class RunAnalysis:
     overtopping: list[OvertoppingAnalysis]
     wall_forces: list[WallForceSummary]
     notes: list[str]
+    irregular: bool = False  # irregular-wave analysis done (irregular wavemaker, or --hm0/--tm given)
+    spectra: list[GaugeSpectrum] = field(default_factory=list)
+    irregular_overtopping: list[IrregularOvertoppingAnalysis] = field(default_factory=list)
 
     def to_dict(self) -> dict:
         """A JSON-serialisable view of the results."""
@@ -355,7 +392,9 @@ def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics, H_ref=Non
 def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, height: float | None = None,
                 wave_times=None, hm0: float | None = None, cot_alpha: float | None = None,
                 rc: float | None = None, lead: float = 0.25, threshold: float | None = None,
-                n_harmonics: int = 4, g: float = G, verbose: bool = False) -> RunAnalysis:
+                n_harmonics: int = 4, g: float = G, verbose: bool = False, tm: float | None = None,
+                toe_gauge: str | None = None, wave_lag: float | None = None,
+                irregular: bool | None = None) -> RunAnalysis:
     """Analyse the gauges, overtopping and wall-force probes of a run file (see the module doc).
 
     Parameters
@@ -371,6 +410,14 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
     threshold : cumulative volume (m³/m) that marks the first overtopping event; default dx²/2.
     n_harmonics : number of harmonics of the gauge analysis (fundamental included).
     verbose : print the report.
+    tm : EurOtop's spectral period Tm-1,0 at the toe (s); default the toe gauge's.
+    toe_gauge : the gauge column ("eta_x9.5" or "probe/eta_x9.5") whose zero down-crossings bound the
+        waves of the irregular overtopping statistics and whose spectrum gives Hm0 and Tm-1,0;
+        default the gauge nearest to the overtopping section on its seaward side.
+    wave_lag : shift (s) of the toe gauge's down-crossings; default the quiet lag (the shift in
+        [0, mean period) that puts the boundaries where least water crosses).
+    irregular : force (True) or skip (False) the irregular-wave analysis; default: done when the run's
+        wavemaker is irregular or ``hm0``/``tm`` is given.
     """
     n1, n2 = int(n1), int(n2)
     if not 1 <= n1 <= n2:
@@ -382,6 +429,11 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
         raise RunAnalysisError(f"rc (crest freeboard) must be >= 0 m for EurOtop, got {rc}")
     if not 0.0 <= lead < 1.0:
         raise RunAnalysisError(f"lead must be in [0, 1) periods, got {lead}")
+    for label, v in (("tm", tm),):
+        if v is not None and not v > 0:
+            raise RunAnalysisError(f"{label} must be > 0, got {v}")
+    if wave_lag is not None and not (math.isfinite(wave_lag) and wave_lag >= 0):
+        raise RunAnalysisError(f"wave_lag must be >= 0 s, got {wave_lag}")
     run = read_run(path)
     notes = []
     inputs = {}
@@ -395,6 +447,7 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
 
     # ---- gauges ----------------------------------------------------------------------------------
     gauges = []
+    records = {}  # "probe/column" -> (probe, column, t, eta) of the finite samples
     for name, pr in sorted(run.probes.items()):
         for k, col in enumerate(pr.columns):
             if k == 0 or not col.startswith("eta"):
@@ -404,6 +457,7 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
             if ok.sum() < 3:
                 notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
                 continue
+            records[f"{name}/{col}"] = (name, col, t[ok], eta[ok])
             try:
                 gauges.append(_analyse_gauge(name, col, t[ok], eta[ok], n1, n2, T, n_harmonics, H))
             except ValueError as exc:
@@ -415,6 +469,18 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
         H, H_src = first_gauge.mean_height, f"mean zero-crossing height of {first_gauge.probe}/{first_gauge.column}"
     inputs["T"] = (T, T_src)
     inputs["H"] = (H, H_src)
+
+    # ---- irregular waves: spectra at the gauges ------------------------------------------------------
+    wm_irregular = _irregular_wavemaker(run.experiment)
+    do_irregular = irregular if irregular is not None else (wm_irregular is not None or hm0 is not None
+                                                            or tm is not None)
+    spectra = []
+    if do_irregular:
+        if toe_gauge is not None and _find_record(records, toe_gauge) is None:
+            raise RunAnalysisError(f"toe gauge {toe_gauge!r} is not a gauge column of the file (gauges: "
+                                   f"{', '.join(records) or 'none'})")
+        for key, (name, col, t, eta) in records.items():
+            spectra.append(_gauge_spectrum(name, col, t, eta))
 
     # ---- overtopping -----------------------------------------------------------------------------
     meta_sources = [(f"/meta/{k}", v) for k, v in sorted(run.meta.items())]
@@ -429,16 +495,33 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
         wt_user = np.asarray(wave_times, float)
         if wt_user.ndim != 1 or wt_user.size < 2 or np.any(np.diff(wt_user) <= 0):
             raise RunAnalysisError("wave_times must be >= 2 strictly increasing times (s)")
+    irregular_ov = []
     for name, pr in sorted(run.probes.items()):
         if pr.type != "overtopping" and "cumulative_volume" not in pr.columns:
             continue
-        overtopping.append(_analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
-                                                Hm0, Hm0_src, cot, cot_src, rc, swl, meta_sources,
-                                                run.experiment))
+        toe = irr_H = irr_T = None
+        Hm0_r, Hm0_r_src, euro_T = Hm0, Hm0_src, None  # the regular section's EurOtop inputs
+        if do_irregular:
+            toe = _toe_record(records, spectra, pr, toe_gauge)
+            spec = next((sp for sp in spectra if toe is not None and f"{sp.probe}/{sp.column}" == toe), None)
+            hs, hs_src, ts, ts_src = _toe_waves(hm0, tm, spec, wm_irregular)
+            irr_H, irr_T = (hs, hs_src), (ts, ts_src)
+            if wm_irregular is not None or tm is not None:  # the regular section's EurOtop uses them too
+                Hm0_r, Hm0_r_src = hs, hs_src
+                euro_T = irr_T if ts is not None else None
+        ov = _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0_r, Hm0_r_src, cot,
+                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T)
+        overtopping.append(ov)
+        if do_irregular:
+            irregular_ov.append(_analyse_irregular_overtopping(
+                pr, records, toe, wave_lag, ov.t_first, threshold, dx, dim, g, irr_H, irr_T, cot, cot_src, rc,
+                swl, meta_sources, run.experiment, wm_irregular))
     if cot is not None:
         inputs["cot_alpha"] = (cot, cot_src)
     if Hm0 is not None:
         inputs["Hm0"] = (Hm0, Hm0_src)
+    if tm is not None:
+        inputs["Tm10"] = (float(tm), "option")
 
     # ---- wall forces -----------------------------------------------------------------------------
     walls = []
@@ -461,14 +544,14 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
             line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
         notes.append(line)
     result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
-                         gauges, overtopping, walls, notes)
+                         gauges, overtopping, walls, notes, bool(do_irregular), spectra, irregular_ov)
     if verbose:
         print(result.report())
     return result
 
 
 def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
-                         cot_src, rc, swl, meta_sources, experiment):
+                         cot_src, rc, swl, meta_sources, experiment, euro_T=None):
     t = pr.t
     v = pr.column("cumulative_volume")
     notes = []
@@ -523,6 +606,169 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
     # EurOtop band
     euro = {}
     e_mean = e_design = None
+    cot, cot_src, Rc, Rc_src = _structure_inputs(pr, cot, cot_src, rc, swl, meta_sources, experiment, notes)
+    Te, Te_src = euro_T if euro_T is not None else (T, "T")
+    missing = [n for n, val in (("Hm0 (--hm0 or --height)", Hm0), ("T (--period)", Te),
+                                ("cot alpha (--cot-alpha)", cot), ("Rc (--rc)", Rc)) if val is None]
+    if missing:
+        notes.append("EurOtop band not computed: missing " + ", ".join(missing))
+    elif Rc < 0:
+        notes.append(f"EurOtop band not computed: Rc = {Rc:.4g} m < 0")
+    else:
+        e_mean = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="mean", g=g)
+        e_design = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="design", g=g)
+        euro = {"Hm0": (Hm0, Hm0_src), "Tm10": (Te, Te_src), "cot_alpha": (cot, cot_src), "Rc": (Rc, Rc_src)}
+    return OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window,
+                               e_mean, e_design, euro, notes)
+
+
+# --------------------------------------------------------------------------------------------------
+# irregular waves
+# --------------------------------------------------------------------------------------------------
+def _irregular_wavemaker(experiment: dict):
+    """The first irregular wavemaker of the stored experiment (its config dict), or None."""
+    for wm in experiment.get("wavemakers") or []:
+        if isinstance(wm, dict) and (str(wm.get("type", "")).startswith("irregular")
+                                     or wm.get("spectrum") or wm.get("signal_file")):
+            return wm
+    return None
+
+
+def _find_record(records, name):
+    """The key of ``records`` named "probe/column" or "column" (the first such column)."""
+    if name in records:
+        return name
+    return next((k for k in records if k.split("/", 1)[1] == name), None)
+
+
+def _arrival(t, eta):
+    """Start (s) of the waves at a gauge: the first zero up-crossing of a wave at least ARRIVAL_FRACTION of
+    the highest (the still water before the waves arrive is left out of the spectrum)."""
+    waves, _ = _arrived(zero_crossing(t, eta, "up"), None)
+    return float(waves.crossing_times[0]) if waves.n_waves else float(t[0])
+
+
+def _gauge_spectrum(name, col, t, eta):
+    t0 = _arrival(t, eta)
+    sel = t >= t0
+    note = ""
+    params = seg = None
+    try:
+        spec = wave_spectrum(t[sel], eta[sel])
+        params = spectral_parameters(spec)
+        seg = spec.segment_duration
+    except (ValueError, ImportError) as exc:
+        note = f"no spectrum: {exc}"
+    return GaugeSpectrum(name, col, _gauge_x(col), t0, float(t[-1]), params, seg, note)
+
+
+def _toe_record(records, spectra, pr, toe_gauge):
+    """The toe gauge of an overtopping probe: the option, else the gauge nearest to the section on its
+    seaward side (x parsed from the column name), else the first gauge; None without gauges."""
+    if toe_gauge is not None:
+        return _find_record(records, toe_gauge)
+    x_sec = pr.config.get("x")
+    direction = float(pr.config.get("direction", 1) or 1)
+    best, best_d = None, math.inf
+    for sp in spectra:
+        if sp.x is None or x_sec is None or sp.params is None:
+            continue
+        d = direction * (float(x_sec) - sp.x)
+        if 0 < d < best_d:
+            best, best_d = f"{sp.probe}/{sp.column}", d
+    if best is None and records:
+        best = next(iter(records))
+    return best
+
+
+def _toe_waves(hm0, tm, spec, wm):
+    """(Hm0, source, Tm-1,0, source) for EurOtop: options, else the toe gauge's spectrum, else the irregular
+    wavemaker's target (Tm-1,0 = Tp / 1.1, EurOtop's ratio for single-peaked spectra)."""
+    H, H_src = (float(hm0), "option") if hm0 is not None else (None, None)
+    T, T_src = (float(tm), "option") if tm is not None else (None, None)
+    if spec is not None and spec.params is not None:
+        if H is None:
+            H, H_src = spec.params.hm0, f"spectral Hm0 of {spec.probe}/{spec.column}"
+        if T is None:
+            T, T_src = spec.params.tm10, f"Tm-1,0 of {spec.probe}/{spec.column}"
+    if wm is not None:
+        if H is None and wm.get("hm0"):
+            H, H_src = float(wm["hm0"]), "wavemaker target hm0"
+        if T is None and wm.get("tp"):
+            T, T_src = float(wm["tp"]) / 1.1, "wavemaker tp / 1.1"
+    return H, H_src, T, T_src
+
+
+def _analyse_irregular_overtopping(pr, records, toe, wave_lag, t_first, threshold, dx, dim, g, Hm0, Tm10, cot,
+                                   cot_src, rc, swl, meta_sources, experiment, wm):
+    t, v = pr.t, pr.column("cumulative_volume")
+    notes = []
+    thr = threshold if threshold is not None else (0.5 * dx**dim if math.isfinite(dx) else 0.0)
+    out = IrregularOvertoppingAnalysis(pr.name, toe, "", None, None, notes=notes)
+    if t.size < 2:
+        notes.append("fewer than 2 samples")
+        return out
+    # wave boundaries: the toe gauge's zero down-crossings (after the waves' arrival), shifted by the lag
+    bounds = None
+    if toe is not None:
+        _, _, tg, eg = records[toe]
+        t0 = _arrival(tg, eg)
+        sel = tg >= t0
+        try:
+            down = wave_boundaries(tg[sel], eg[sel], kind="down")
+        except ValueError as exc:
+            down = np.array([])
+            notes.append(f"toe gauge {toe}: {exc}")
+        if down.size >= 2:
+            tm_mean = float(np.mean(np.diff(down)))
+            lag = float(wave_lag) if wave_lag is not None else quiet_lag(t, v, down, tm_mean)
+            b = down + lag
+            b = b[(b >= t[0]) & (b <= t[-1])]
+            if b.size >= 2:
+                bounds = b
+                out.lag = lag
+                out.boundaries = (f"zero down-crossings of {toe} + {lag:.3g} s"
+                                  + (" (the quiet lag)" if wave_lag is None else ""))
+        if bounds is None:
+            notes.append(f"toe gauge {toe}: fewer than 2 wave boundaries inside the overtopping record")
+    if bounds is None:
+        Tm = Tm10[0] / 1.1 if Tm10[0] else None
+        if Tm is None or t_first is None:
+            notes.append("no wave boundaries: no toe gauge, and no Tm-1,0 (--tm) or no overtopping")
+            return out
+        t0 = max(float(t[0]), t_first - 0.25 * Tm)
+        n = int(np.floor((t[-1] - t0) / Tm))
+        if n < 1:
+            notes.append("the record after the first overtopping is shorter than one wave")
+            return out
+        bounds = t0 + Tm * np.arange(n + 1)
+        out.boundaries = f"incoming wave count: t_first - Tm/4 + j Tm, Tm = Tm-1,0 / 1.1 = {Tm:.4g} s"
+    out.stats = st = irregular_overtopping(t, v, bounds, thr)
+    # EurOtop beside it
+    cot, cot_src, Rc, Rc_src = _structure_inputs(pr, cot, cot_src, rc, swl, meta_sources, experiment, notes)
+    out.inputs = {"Hm0": Hm0, "Tm10": Tm10, "cot_alpha": (cot, cot_src), "Rc": (Rc, Rc_src)}
+    missing = [n for n, val in (("Hm0 (--hm0)", Hm0[0]), ("Tm-1,0 (--tm)", Tm10[0]), ("cot alpha (--cot-alpha)", cot),
+                                ("Rc (--rc)", Rc)) if val is None]
+    if missing:
+        notes.append("EurOtop not computed: missing " + ", ".join(missing))
+    elif Rc < 0:
+        notes.append(f"EurOtop not computed: Rc = {Rc:.4g} m < 0")
+    else:
+        H, T = Hm0[0], Tm10[0]
+        out.eurotop_mean = eurotop_smooth_slope(H, T, cot, Rc, coefficients="mean", g=g)
+        out.eurotop_design = eurotop_smooth_slope(H, T, cot, Rc, coefficients="design", g=g)
+        out.eurotop_band = eurotop_smooth_slope_band(H, T, cot, Rc, g=g)
+        out.eurotop_volumes = eurotop_overtopping_volumes(out.eurotop_mean, H, T, cot, Rc, st.n_waves,
+                                                          mean_period=st.mean_period, g=g)
+    if Hm0[1] and Hm0[1].startswith("spectral"):
+        notes.append("Hm0 at the toe is the gauge's total (incident + reflected) spectral height; EurOtop wants "
+                     "the incident one (separate it with reflection_mansard_funke and give --hm0)")
+    return out
+
+
+def _structure_inputs(pr, cot, cot_src, rc, swl, meta_sources, experiment, notes):
+    """(cot alpha, its source, Rc, its source) of the structure in front of an overtopping probe: options,
+    then /meta, then the probe's y_min (Rc), then the flume scene (see the module doc)."""
     Rc, Rc_src = (float(rc), "option") if rc is not None else _find_key(meta_sources, _RC_KEYS)
     if Rc is None:
         y_min = pr.config.get("y_min")
@@ -540,18 +786,7 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
                              f"EurOtop formula does not apply")
             else:
                 cot, cot_src = face_cot, label
-    missing = [n for n, val in (("Hm0 (--hm0 or --height)", Hm0), ("T (--period)", T),
-                                ("cot alpha (--cot-alpha)", cot), ("Rc (--rc)", Rc)) if val is None]
-    if missing:
-        notes.append("EurOtop band not computed: missing " + ", ".join(missing))
-    elif Rc < 0:
-        notes.append(f"EurOtop band not computed: Rc = {Rc:.4g} m < 0")
-    else:
-        e_mean = eurotop_smooth_slope(Hm0, T, cot, Rc, coefficients="mean", g=g)
-        e_design = eurotop_smooth_slope(Hm0, T, cot, Rc, coefficients="design", g=g)
-        euro = {"Hm0": (Hm0, Hm0_src), "Tm10": (T, "T"), "cot_alpha": (cot, cot_src), "Rc": (Rc, Rc_src)}
-    return OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window,
-                               e_mean, e_design, euro, notes)
+    return cot, cot_src, Rc, Rc_src
 
 
 # --------------------------------------------------------------------------------------------------
@@ -564,7 +799,7 @@ def _f(v, fmt=".4g"):
 def _report(r: RunAnalysis) -> str:
     out = [f"run {r.path}: status {r.status}, t = {_f(r.time)} s; waves n1..n2 = {r.n1}..{r.n2}"]
     for key, (val, src) in r.inputs.items():
-        unit = {"T": "s", "H": "m", "Hm0": "m", "cot_alpha": ""}.get(key, "")
+        unit = {"T": "s", "H": "m", "Hm0": "m", "Tm10": "s", "cot_alpha": ""}.get(key, "")
         out.append(f"  {key} = {_f(val)} {unit}".rstrip() + (f"  ({src})" if src else "  (unknown)"))
     if r.gauges:
         out.append("")
@@ -603,6 +838,53 @@ def _report(r: RunAnalysis) -> str:
             if ov.Q > 0 and ov.eurotop_mean > 0:
                 out.append(f"  simulated / EurOtop mean = {ov.Q / ov.eurotop_mean:.3g}")
         for n in ov.notes:
+            out.append(f"  note: {n}")
+    if r.spectra:
+        out.append("")
+        segs = sorted({sp.segment_duration for sp in r.spectra if sp.segment_duration})
+        seg = (f"Hann-windowed segments of {', '.join(f'{x:.4g}' for x in segs)} s, resolution "
+               f"{', '.join(f'{1 / x:.3g}' for x in segs)} Hz") if segs else "no segments"
+        out.append(f"spectra (Welch, {seg}; from each gauge's first wave >= {ARRIVAL_FRACTION:g} of its highest)")
+        for sp in r.spectra:
+            head = f"  {sp.probe}/{sp.column}"
+            p = sp.params
+            if p is None:
+                out.append(f"{head}: {sp.note}")
+                continue
+            out.append(f"{head}: Hm0 = {p.hm0:.4g} m, Tp = {p.tp:.4g} s, Tm-1,0 = {p.tm10:.4g} s, Tm01 = "
+                       f"{p.tm01:.4g} s, Tm02 = {p.tm02:.4g} s  (t = {sp.t_start:.4g}..{sp.t_end:.4g} s)")
+    for io in r.irregular_overtopping:
+        out.append("")
+        st = io.stats
+        if st is None:
+            out.append(f"irregular overtopping {io.probe}: not computed")
+        else:
+            out.append(f"irregular overtopping {io.probe}: {st.n_waves} waves, t = {st.wave_times[0]:.4g}.."
+                       f"{st.wave_times[-1]:.4g} s ({io.boundaries}); a wave overtops above {st.threshold:.3g} m^3/m")
+            out.append(f"  simulated: q = {st.q * 1e3:.4g} l/s/m, N_ow = {st.n_overtopping}, Pov = {st.pov:.3g}, "
+                       f"Vmax = {st.vmax * 1e3:.4g} l/m" + (f", mean V = {st.mean_volume * 1e3:.4g} l/m"
+                                                             if st.n_overtopping else ""))
+            if st.n_overtopping:
+                out.append("  largest V_i = [" + ", ".join(f"{x * 1e3:.4g}" for x in st.exceedance[:10]) + "] l/m")
+        if io.eurotop_mean is not None:
+            ins = ", ".join(f"{k} = {v[0]:.4g}" + (f" ({v[1]})" if v[1] else "") for k, v in io.inputs.items())
+            lo, hi = io.eurotop_band
+            out.append(f"  EurOtop 2018 smooth slope ({ins}):")
+            ev = io.eurotop_volumes
+            line = (f"    q mean {io.eurotop_mean * 1e3:.4g} l/s/m (5-95 %: {lo * 1e3:.4g}..{hi * 1e3:.4g}), design "
+                    f"{io.eurotop_design * 1e3:.4g} l/s/m; Ru2% = {ev.ru2:.4g} m, Pov = {ev.pov:.3g}, "
+                    f"Vmax = {ev.vmax * 1e3:.4g} l/m (Weibull a = {ev.a * 1e3:.4g} l/m, b = {ev.b:.3g}, "
+                    f"N_w = {ev.n_waves:.0f})")
+            out.append(line)
+            if st is not None:
+                ratios = []
+                for label, sim, eu in (("q", st.q, io.eurotop_mean), ("Pov", st.pov, ev.pov),
+                                       ("Vmax", st.vmax, ev.vmax)):
+                    if eu and math.isfinite(eu) and eu > 0:
+                        ratios.append(f"{label} {sim / eu:.3g}")
+                if ratios:
+                    out.append("  simulated / EurOtop mean: " + ", ".join(ratios))
+        for n in io.notes:
             out.append(f"  note: {n}")
     if r.wall_forces:
         out.append("")

@@ -36,7 +36,9 @@ Analysis (:func:`wave_spectrum`, :func:`spectral_parameters`)
 ------------------------------------------------------------
 Welch's method (``scipy.signal.welch``; scipy is an optional dependency, ``pip install
 sphframe[analysis]``): a Hann window, segments of ``segment_duration`` (default an eighth of the
-record, so about 15 half-overlapping segments) and 50 % overlap, the mean removed per segment,
+record, so about 15 half-overlapping segments, but at least 20 mean zero-crossing periods -- the
+whole record when it is shorter -- so that a short model record keeps a resolution of about
+fp/20) and 50 % overlap, the mean removed per segment,
 density scaling; the resolution is df = 1/segment_duration.  ``method="periodogram"`` is the
 numpy-only alternative: non-overlapping segments, no window (boxcar), the mean removed, the
 periodograms averaged (Bartlett).  A record whose sampling is not uniform (probes sample at the
@@ -307,9 +309,20 @@ def _uniform(t, *etas):
     return dt, [np.interp(tu, t, e) for e in out], True
 
 
-def _nperseg(n, dt, segment_duration):
+def _mean_crossing_samples(e):
+    """Mean number of samples between zero up-crossings of e - mean(e) (0 with fewer than 2 crossings)."""
+    d = e - e.mean()
+    idx = np.flatnonzero((d[:-1] < 0) & (d[1:] >= 0))
+    return (idx[-1] - idx[0]) / (idx.size - 1) if idx.size >= 2 else 0.0
+
+
+def _nperseg(n, dt, segment_duration, e=None, fraction=8):
+    """Samples per segment: the given duration, else the record / ``fraction`` but at least 20 mean
+    zero-crossing periods of ``e`` (or the whole record when shorter), so that a short record keeps a
+    resolution of about fp/20 instead of being cut into segments a few waves long."""
     if segment_duration is None:
-        nper = max(n // 8, min(n, 16))
+        nz = _mean_crossing_samples(e) if e is not None else 0.0
+        nper = max(n // fraction, min(n, int(round(20 * nz))), min(n, 16))
     else:
         nper = int(round(_pos("segment_duration", segment_duration) / dt))
         if nper > n:
@@ -327,7 +340,8 @@ def wave_spectrum(t, eta, segment_duration=None, overlap=0.5, method="welch"):
     ----------
     t, eta : the record (s, m), at least 8 samples; non-uniform sampling is interpolated (module doc).
     segment_duration : length of the averaged segments (s), i.e. the resolution df = 1/segment;
-        default an eighth of the record.
+        default an eighth of the record, but at least 20 mean zero-crossing periods (or the whole
+        record when it is shorter).
     overlap : fraction of overlap of the Welch segments (-), default 0.5.
     method : 'welch' (Hann window, scipy.signal.welch, needs scipy) or 'periodogram' (numpy only:
         non-overlapping boxcar segments, Bartlett's average).
@@ -336,7 +350,7 @@ def wave_spectrum(t, eta, segment_duration=None, overlap=0.5, method="welch"):
     """
     dt, (e,), resampled = _uniform(t, eta)
     n = e.size
-    nper = _nperseg(n, dt, segment_duration)
+    nper = _nperseg(n, dt, segment_duration, e)
     fs = 1.0 / dt
     if method == "welch":
         if not 0.0 <= overlap < 1.0:
@@ -508,7 +522,8 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     depth : still-water depth at the gauges (m).
     f_min, f_max : band of the moments (Hz), default 0.4 fp .. 3 fp with fp the peak of gauge 1.
     segment_duration, overlap : Welch segments, as :func:`wave_spectrum`, but the default segment is
-        a quarter of the record (not an eighth): each bin's phases k x_p must hold across the
+        a quarter of the record (not an eighth; at least 20 mean zero-crossing periods of gauge 1 or
+        the whole record): each bin's phases k x_p must hold across the
         window's leakage (two bins of Hann), and finer bins keep k closer to the components'
         (a synthetic Kr = 0 reads 0.014 with eighths, 0.007 with quarters).
     min_conditioning : bins whose conditioning 1 - |Σ e^{2ikx_p}|²/9 is below this are replaced by
@@ -525,7 +540,7 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     depth = _pos("depth", depth)
     dt, es, _ = _uniform(t, eta1, eta2, eta3)
     n = es[0].size
-    nper = _nperseg(n, dt, segment_duration) if segment_duration is not None else max(n // 4, min(n, 16))
+    nper = _nperseg(n, dt, segment_duration, es[0], fraction=4)
     if not 0.0 <= overlap < 1.0:
         raise ValueError(f"overlap must be in [0, 1), got {overlap}")
     nover = int(round(overlap * nper))
