@@ -529,7 +529,8 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     min_conditioning : bins whose conditioning 1 - |Σ e^{2ikx_p}|²/9 is below this are replaced by
         linear interpolation between the nearest good bins (default 0.05).
     strict : raise ValueError when a Mansard-Funke spacing rule is broken at the peak wavelength
-        (otherwise a RuntimeWarning).  The fit is refused (ValueError) when it is singular at the peak.
+        (otherwise a RuntimeWarning).  The fit is refused (ValueError) when it is (nearly) singular at
+        the peak: conditioning there below ``min_conditioning``.
 
     Returns a :class:`MansardFunkeResult` (the method is in the module doc).
     """
@@ -564,10 +565,11 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     cond = 1.0 - np.abs(ph.sum(axis=1)) ** 2 / 9.0
     cond_peak = float(np.interp(fp, f, cond))
     bad = mansard_funke_spacing(x12, x13, Lp)
-    if cond_peak < 1e-3:
-        raise ValueError(f"Mansard-Funke: the gauge spacings x12 = {x12:.4g} m, x13 = {x13:.4g} m are whole "
-                         f"multiples of half the peak wavelength Lp = {Lp:.4g} m: the separation is singular "
-                         f"(use x12 ≈ Lp/10, Lp/6 < x13 < Lp/3)")
+    if cond_peak < min_conditioning:
+        raise ValueError(f"Mansard-Funke: the gauge spacings x12 = {x12:.4g} m, x13 = {x13:.4g} m are (nearly) "
+                         f"whole multiples of half the peak wavelength Lp = {Lp:.4g} m: the separation is singular "
+                         f"there (conditioning {cond_peak:.3f} < {min_conditioning:g}; use x12 ≈ Lp/10, "
+                         f"Lp/6 < x13 < Lp/3)")
     if bad:
         msg = (f"Mansard-Funke gauge spacing at the peak wavelength Lp = {Lp:.4g} m (Tp = {1 / fp:.4g} s, "
                f"h = {depth:g} m): " + "; ".join(bad))
