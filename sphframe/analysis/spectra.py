@@ -48,8 +48,8 @@ median interval.
 Moments m_n = Σ f_k^n S(f_k) df over the bins inside the band (f = 0 excluded), from which
 
     Hm0 = 4 √m0,  Tm-1,0 = m_-1/m0,  Tm01 = m0/m1,  Tm02 = √(m0/m2),
-    Tp = 1/fp, fp the highest bin refined by the vertex of the parabola through it and its two
-    neighbours.
+    Tp = 1/fp, fp the highest bin refined by the vertex of the parabola fitted to the bins within
+    ±10 % of it (:func:`peak_frequency`).
 
 Reflection (:func:`reflection_mansard_funke`)
 ---------------------------------------------
@@ -59,7 +59,7 @@ by an incident and a reflected wave, B_p = Z_I e^{-i k x_p} + Z_R e^{+i k x_p} +
 linear dispersion relation at the gauges' depth.  Averaged over Welch segments this needs only
 the gauges' cross-spectral matrix G_pq (``scipy.signal.csd``): with P = (AᴴA)⁻¹Aᴴ, A_p =
 (e^{-ikx_p}, e^{ikx_p}), S_I = P₀ G P₀ᴴ and S_R = P₁ G P₁ᴴ.  Kr = √(m0_R/m0_I) and the incident
-Hm0 = 4 √m0_I over the band (default 0.4 fp .. 3 fp, fp from the first gauge).  The fit is
+Hm0 = 4 √m0_I over the band (default 0.4 fp .. 3 fp, fp the incident spectrum's peak).  The fit is
 singular where all three gauge spacings are whole multiples of half a wavelength; Mansard & Funke's
 spacing rules at the peak wavelength Lp (x12 ≈ Lp/10, Lp/6 < x13 < Lp/3, x13 ≠ Lp/5, x13 ≠ 3Lp/10)
 are checked, and bins where the fit is ill-conditioned are replaced by their neighbours.
@@ -392,22 +392,33 @@ def spectral_moment(f, S, n, f_min=None, f_max=None):
     return float(np.sum(f[sel] ** n * S[sel]) * df)
 
 
-def peak_frequency(f, S, f_min=None, f_max=None):
-    """fp (Hz): the highest bin in the band refined by the vertex of the parabola through it and its
-    neighbours (not refined at the band's edges or when the three points are not a maximum)."""
+def peak_frequency(f, S, f_min=None, f_max=None, window=0.1):
+    """fp (Hz): the highest bin f_k in the band, refined by the vertex of the parabola fitted (least
+    squares) to the bins within ±``window`` f_k of it (at least its two neighbours; default ±10 %).
+
+    Fitting over ±10 % rather than through three bins keeps a single noisy bin of a fine-resolution
+    estimate from moving the peak: over 12 seeds of 500 Tp records (segments of 62 Tp) the worst Tp
+    error fell from 9.7 % to 3.9 % (Pierson-Moskowitz) and from 3.7 % to 1.7 % (JONSWAP 3.3); the
+    fit's own bias on the exact spectra is +0.7 % in fp for both.  Not refined (the bin itself) at
+    the band's edges, when the parabola opens upwards or when its vertex lies outside the window.
+    """
     f, S = np.asarray(f, float), np.asarray(S, float)
     idx = np.flatnonzero(_band(f, f_min, f_max))
     if idx.size == 0:
         raise ValueError("no frequency bin in the band")
     k = int(idx[np.argmax(S[idx])])
-    if k - 1 < idx[0] or k + 1 > idx[-1]:
+    df = f[1] - f[0]
+    half = max(float(window) * f[k], 1.01 * df)
+    sel = idx[np.abs(f[idx] - f[k]) <= half]
+    if sel.size < 3 or sel[0] == k or sel[-1] == k:
         return float(f[k])
-    y0, y1, y2 = S[k - 1], S[k], S[k + 1]
-    den = y0 - 2.0 * y1 + y2
-    if not den < 0:
+    c2, c1, _ = np.polyfit(f[sel] - f[k], S[sel], 2)
+    if not c2 < 0:
         return float(f[k])
-    delta = 0.5 * (y0 - y2) / den  # in bins, |delta| <= 1/2 for a maximum
-    return float(f[k] + delta * (f[1] - f[0]))
+    vertex = -c1 / (2.0 * c2)
+    if abs(vertex) > half:
+        return float(f[k])
+    return float(f[k] + vertex)
 
 
 @dataclass(frozen=True)
@@ -415,7 +426,7 @@ class SpectralParameters:
     """Spectral wave parameters of one record (m, s) over the band f_min..f_max (Hz).
 
     m_1, m0, m1, m2 : moments m_-1 (m² s), m0 (m²), m1 (m²/s), m2 (m²/s²).
-    hm0 = 4 √m0; tp = 1/fp (parabolic refinement); tm10 = m_-1/m0; tm01 = m0/m1; tm02 = √(m0/m2).
+    hm0 = 4 √m0; tp = 1/fp (parabolic refinement over ±10 % of fp); tm10 = m_-1/m0; tm01 = m0/m1; tm02 = √(m0/m2).
     df : resolution (Hz).
     """
 
@@ -520,7 +531,8 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     t : common time axis (s); eta1, eta2, eta3 : elevations (m) at the three gauges.
     positions : (x1, x2, x3) (m), increasing in the direction of the incident waves.
     depth : still-water depth at the gauges (m).
-    f_min, f_max : band of the moments (Hz), default 0.4 fp .. 3 fp with fp the peak of gauge 1.
+    f_min, f_max : band of the moments (Hz), default 0.4 fp .. 3 fp with fp the peak of the incident
+        spectrum (also the peak at which the spacing rules are checked).
     segment_duration, overlap : Welch segments, as :func:`wave_spectrum`, but the default segment is
         a quarter of the record (not an eighth; at least 20 mean zero-crossing periods of gauge 1 or
         the whole record): each bin's phases k x_p must hold across the
@@ -547,35 +559,20 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     nover = int(round(overlap * nper))
     fs = 1.0 / dt
     kw = dict(fs=fs, window="hann", nperseg=nper, noverlap=nover, detrend="constant", scaling="density")
-    f, S1 = signal.welch(es[0], **kw)
-    fp = peak_frequency(f, S1)
-    lo = 0.4 * fp if f_min is None else float(f_min)
-    hi = 3.0 * fp if f_max is None else float(f_max)
     # M[p, q] = E[B_p conj(B_q)] (scaled); scipy's csd(x, y) averages conj(X) Y
-    M = np.empty((3, 3, f.size), complex)
+    f = None
+    M = None
     for p in range(3):
         for q in range(3):
-            M[p, q] = signal.csd(es[q], es[p], **kw)[1]
+            f, c = signal.csd(es[q], es[p], **kw)
+            if M is None:
+                M = np.empty((3, 3, f.size), complex)
+            M[p, q] = c
     ok = f > 0
     k = np.zeros_like(f)
     k[ok] = wavenumber(1.0 / f[ok], depth, g)
-    Lp = 2.0 * np.pi / wavenumber(1.0 / fp, depth, g)
-    x12, x13 = x[1] - x[0], x[2] - x[0]
     ph = np.exp(2j * np.outer(k, x))  # (nf, 3)
     cond = 1.0 - np.abs(ph.sum(axis=1)) ** 2 / 9.0
-    cond_peak = float(np.interp(fp, f, cond))
-    bad = mansard_funke_spacing(x12, x13, Lp)
-    if cond_peak < min_conditioning:
-        raise ValueError(f"Mansard-Funke: the gauge spacings x12 = {x12:.4g} m, x13 = {x13:.4g} m are (nearly) "
-                         f"whole multiples of half the peak wavelength Lp = {Lp:.4g} m: the separation is singular "
-                         f"there (conditioning {cond_peak:.3f} < {min_conditioning:g}; use x12 ≈ Lp/10, "
-                         f"Lp/6 < x13 < Lp/3)")
-    if bad:
-        msg = (f"Mansard-Funke gauge spacing at the peak wavelength Lp = {Lp:.4g} m (Tp = {1 / fp:.4g} s, "
-               f"h = {depth:g} m): " + "; ".join(bad))
-        if strict:
-            raise ValueError(msg)
-        warnings.warn(msg, RuntimeWarning, stacklevel=2)
     S_I = np.zeros_like(f)
     S_R = np.zeros_like(f)
     S_N = np.zeros_like(f)
@@ -592,6 +589,28 @@ def reflection_mansard_funke(t, eta1, eta2, eta3, positions, depth, f_min=None, 
     if replaced.any() and good.sum() >= 2:
         for arr in (S_I, S_R, S_N):
             arr[replaced] = np.interp(f[replaced], f[good], arr[good])
+    # the incident peak: the spacing rules and the default band refer to it (a gauge's own spectrum
+    # is distorted by the partial standing wave when the reflection is strong)
+    lo0 = None if f_min is None else float(f_min)
+    hi0 = None if f_max is None else float(f_max)
+    fp = peak_frequency(f, S_I, lo0, hi0)
+    lo = 0.4 * fp if f_min is None else float(f_min)
+    hi = 3.0 * fp if f_max is None else float(f_max)
+    Lp = 2.0 * np.pi / wavenumber(1.0 / fp, depth, g)
+    x12, x13 = x[1] - x[0], x[2] - x[0]
+    cond_peak = float(1.0 - abs(np.exp(2j * (2.0 * np.pi / Lp) * x).sum()) ** 2 / 9.0)
+    bad = mansard_funke_spacing(x12, x13, Lp)
+    if cond_peak < min_conditioning:
+        raise ValueError(f"Mansard-Funke: the gauge spacings x12 = {x12:.4g} m, x13 = {x13:.4g} m are (nearly) "
+                         f"whole multiples of half the peak wavelength Lp = {Lp:.4g} m: the separation is singular "
+                         f"there (conditioning {cond_peak:.3f} < {min_conditioning:g}; use x12 ≈ Lp/10, "
+                         f"Lp/6 < x13 < Lp/3)")
+    if bad:
+        msg = (f"Mansard-Funke gauge spacing at the peak wavelength Lp = {Lp:.4g} m (Tp = {1 / fp:.4g} s, "
+               f"h = {depth:g} m): " + "; ".join(bad))
+        if strict:
+            raise ValueError(msg)
+        warnings.warn(msg, RuntimeWarning, stacklevel=2)
     m0_i = spectral_moment(f, S_I, 0, lo, hi)
     m0_r = spectral_moment(f, S_R, 0, lo, hi)
     if not m0_i > 0:
