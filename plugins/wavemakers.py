@@ -1,7 +1,8 @@
-"""Wavemakers: piston, flap (hinged at or below the bed) and the paper's flexible paddle.
+"""Wavemakers: piston, flap (hinged at or below the bed), the paper's flexible paddle, and irregular-wave
+pistons and flaps (a spectrum or a signal file).
 
 Every paddle is a vertical face at ``x`` (m) from the bed to ``top`` with the water on its +x side.
-Its motion is a regular oscillation of period T, ramped up smoothly over ``ramp_periods`` periods
+A regular paddle's motion is an oscillation of period T, ramped up smoothly over ``ramp_periods`` periods
 with the half-cosine r(t) = (1 - cos(pi t / T_r)) / 2 for t < T_r = ramp_periods T (r = 1 after), so
 that the paddle starts at rest at its rest position; t counts from ``start_time`` (the paddle rests
 before it, e.g. while a relaxation phase settles the water).  The displacement amplitude at the still-water
@@ -22,6 +23,24 @@ wave ``height`` H by Biesel's linear transfer function of the paddle type (sphfr
 
 Velocities are the exact time derivatives of the positions (ramp included), so the paddle's wall
 force sees the true paddle velocity.
+
+Every paddle is a compiled ``signal(t) -> (X, U)`` (the unramped displacement and velocity of the face's
+still-water-level point) inside a face geometry (:func:`piston_kinematics`, :func:`flap_kinematics`);
+a correction of the signal (e.g. active absorption from a measured elevation) replaces the signal and
+keeps the face.
+
+Irregular waves (docs/irregular.md):
+
+* ``irregular_piston`` / ``irregular_flap``: a JONSWAP or Pierson-Moskowitz ``spectrum`` (``hm0``, ``tp``,
+  ``gamma``; N = ``n_components`` random-phase components from ``seed``, equally spaced in
+  [f_min, f_max), default 300 in 0.5-3 fp), each made by the displacement amplitude
+  A_n = a_n / (H/S)(k_n h) of Biesel's transfer function of the paddle (first order), or the
+  displacement time series of a CSV ``signal_file`` (t, X); the same half-cosine ramp over
+  ``ramp_periods`` peak periods.  The signal is stored once -- over its repeat period 1/df for a
+  spectrum (40 samples per period of the highest component, by one inverse FFT), as read for a
+  file -- and the compiled kinematics interpolate it by cubic Hermite splines (exact X and U at the
+  samples): 43 ns per call against 17 us for summing 300 components at every call
+  (benchmarks/irregular_kinematics.py).
 """
 from __future__ import annotations
 

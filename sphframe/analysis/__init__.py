@@ -3,7 +3,10 @@
 - :mod:`.linear` — dispersion relation, wavemaker transfer functions, Madsen correction,
   linear velocity profile.
 - :mod:`.waves` — zero crossing, harmonic amplitudes, Goda-Suzuki reflection analysis.
-- :mod:`.overtopping` — mean and per-wave overtopping discharge, EurOtop smooth slope.
+- :mod:`.overtopping` — mean and per-wave overtopping discharge (regular and irregular seas), EurOtop
+  smooth slope (mean/design q, its 5-95 % band, Ru2%, Pov, Weibull volumes and Vmax).
+- :mod:`.spectra` — JONSWAP and Pierson-Moskowitz spectra, random-phase synthesis, spectral
+  moments (Hm0, Tp, Tm-1,0, Tm01, Tm02), Mansard & Funke three-gauge reflection analysis.
 """
 
 from .linear import (
@@ -19,10 +22,30 @@ from .linear import (
     wavenumber,
 )
 from .overtopping import (
+    EurotopVolumes,
+    IrregularOvertopping,
     OvertoppingStatistics,
+    eurotop_overtopping_volumes,
+    eurotop_runup_2percent,
     eurotop_smooth_slope,
+    eurotop_smooth_slope_band,
+    irregular_overtopping,
     mean_discharge,
     per_wave_statistics,
+    quiet_lag,
+    wave_boundaries,
+)
+from .spectra import (
+    MansardFunkeResult,
+    SpectralParameters,
+    SpectrumEstimate,
+    WaveComponents,
+    jonswap,
+    pierson_moskowitz,
+    random_phase_components,
+    reflection_mansard_funke,
+    spectral_parameters,
+    wave_spectrum,
 )
 from .waves import (
     HarmonicResult,
@@ -54,4 +77,22 @@ __all__ = [
     "per_wave_statistics",
     "eurotop_smooth_slope",
     "OvertoppingStatistics",
+    "irregular_overtopping",
+    "IrregularOvertopping",
+    "wave_boundaries",
+    "quiet_lag",
+    "eurotop_smooth_slope_band",
+    "eurotop_runup_2percent",
+    "eurotop_overtopping_volumes",
+    "EurotopVolumes",
+    "jonswap",
+    "pierson_moskowitz",
+    "random_phase_components",
+    "WaveComponents",
+    "wave_spectrum",
+    "SpectrumEstimate",
+    "spectral_parameters",
+    "SpectralParameters",
+    "reflection_mansard_funke",
+    "MansardFunkeResult",
 ]
