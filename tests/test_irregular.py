@@ -399,7 +399,6 @@ def test_analyse_reports_spectra_and_irregular_overtopping_beside_eurotop(tmp_pa
     assert r.irregular
     spec = {s.column: s for s in r.spectra}
     p = spec["eta_x9"].params
-    print(f"gauge: Hm0 {p.hm0:.4f} m, Tp {p.tp:.3f} s, Tm-1,0 {p.tm10:.3f} s")
     assert p.hm0 == pytest.approx(0.1, rel=0.02) and p.tp == pytest.approx(1.5, rel=0.05)
     (io,) = r.irregular_overtopping
     assert io.toe == "gauges/eta_x9"  # nearest seaward of the section at x = 12 m
