@@ -13,10 +13,10 @@ methods:
   # the wave-propagation settings of docs/validation.md
   recommended: [kernel.type=wendland_c2, h_factor=1.1, boundary.type=dynamic, density_diffusion=0.1]
 variants:
-  config:   # (ds, Rc) in m; the overtopping section at the crest's seaward edge
+  config:   # (ds, Rc) in m; the overtopping section at the crest's seaward edge; 1 and 3 run first
     "1": []                                                                    # (0.75, 0.50)
-    "2": [scene.0.segments.2.to_freeboard=1.0, probes.1.x=30.0]                # (0.75, 1.00)
     "3": [scene.0.segments.1.to_depth=1.5, probes.1.x=23.25]                   # (1.50, 0.50)
+    "2": [scene.0.segments.2.to_freeboard=1.0, probes.1.x=30.0]                # (0.75, 1.00)
     "4": [scene.0.segments.1.to_depth=1.5, scene.0.segments.2.to_freeboard=1.0, probes.1.x=24.75]
 metrics:
   - {type: sigma, n1: 2, n2: 6, period: 4.73, height: 1.0}
