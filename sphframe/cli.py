@@ -211,6 +211,8 @@ def sweep_spec_from_args(args):
             data[key] = getattr(args, key)
     data["zip"] = data.get("zip", False) or args.zip
     data["retry_failed"] = data.get("retry_failed", False) or args.retry_failed
+    if getattr(args, "cached_only", False):
+        data["run"] = False
     try:
         return SweepSpec.model_validate(data), base
     except Exception as exc:  # pydantic's ValidationError
@@ -272,6 +274,8 @@ def _cluster_options(parser):
                         help="numba threads per run (default 1)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+    parser.add_argument("--cached-only", action="store_true",
+                        help="run nothing: report from the runs already in the folder (the rest stays pending)")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -73,6 +73,8 @@ class SweepSpec(BaseModel):
     scheduler: str | None = Field(None, description="address of a running Dask scheduler "
                                   "(tcp://host:8786) instead of a local cluster")
     retry_failed: bool = Field(False, description="run again the points whose cached run blew up")
+    run: bool = Field(True, description="false: run nothing, report what the cache holds (the rest stays "
+                      "pending)")
 
 
 @dataclass
@@ -432,7 +434,7 @@ def _execute(spec, points, metrics, out: Path, log) -> SweepResult:
     for r in rows:
         if r["status"] == "invalid":
             log(f"  point {r['point']}: invalid: {r['message'].splitlines()[-1].strip()}")
-    if todo:
+    if todo and spec.run:
         _run_on_dask(spec, todo, rows, metrics, runs, log, lambda: write_table(table, rows, columns))
     counts = {"points": len(points), "ran": sum(r["source"] == "ran" for r in rows), "cached": cached,
               "failed": sum(r["status"] != "completed" for r in rows)}

@@ -249,3 +249,10 @@ def prepare_one(sets):
     from sphframe.config import load_experiment
 
     return load_experiment(DAM, sets).model_dump(mode="json")
+
+
+def test_cached_only_reports_without_running(tmp_path):
+    s = spec(grid={"integrator.cfl": [0.2, 0.3]}, run=False, metrics=["steps"])
+    result = run_sweep(s, tmp_path / "sw", log=lambda *a: None)
+    assert [r["status"] for r in result.rows] == ["pending", "pending"]
+    assert not list((tmp_path / "sw" / "runs").iterdir())
