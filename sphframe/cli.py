@@ -1,8 +1,10 @@
 """Command line: ``sphframe run|validate|plugins|schema|analyse|render``.
 
-Errors in the user's input (experiment, overrides, existing output) print one clear message and exit
-with status 2; a run that blows up prints the diagnostic and exits with status 3 (its output file
-keeps everything written so far).
+Errors in the user's input (experiment, overrides, existing output) and exceptions raised by plugin
+code while a run is built (PluginBuildError: the plugin, its distribution and the message) print one
+clear message and exit with status 2 (``run --debug`` and ``validate --debug`` also print the
+traceback); a run that blows up prints the diagnostic and exits with status 3 (its output file keeps
+everything written so far).
 """
 from __future__ import annotations
 
@@ -10,6 +12,7 @@ import argparse
 import json
 import sys
 import textwrap
+import traceback
 
 from .config import ExperimentError, load_experiment
 from .sweep import fmt_duration as _fmt_time
@@ -229,11 +232,15 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--overwrite", action="store_true", help="replace an existing output file")
     r.add_argument("--quiet", "-q", action="store_true", help="no progress display")
     r.add_argument("--progress-every", type=float, default=2.0, help="seconds between progress lines")
+    r.add_argument("--debug", action="store_true", help="on an error, also print the traceback (e.g. of "
+                   "the plugin code that raised)")
     r.set_defaults(func=cmd_run)
     v = sub.add_parser("validate", help="validate an experiment file")
     v.add_argument("experiment")
     v.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
-    v.add_argument("--build", action="store_true", help="also build the particles (checks geometry)")
+    v.add_argument("--build", action="store_true", help="also build the particles and the plugins' "
+                   "compiled pieces (checks geometry and plugin code; does not compile the loops)")
+    v.add_argument("--debug", action="store_true", help="on an error, also print the traceback")
     v.set_defaults(func=cmd_validate)
     pl = sub.add_parser("plugins", help="list installed plugins and their settings")
     pl.set_defaults(func=cmd_plugins)
@@ -349,6 +356,8 @@ def main(argv=None) -> int:
     try:
         return args.func(args)
     except (ExperimentError, OutputError, RunAnalysisError, RenderError) as exc:
+        if getattr(args, "debug", False):
+            traceback.print_exc()
         # arguments and file names that are not valid UTF-8 reach Python as lone surrogates
         text = str(exc).encode("utf-8", "backslashreplace").decode("utf-8")
         print(f"error: {text}", file=sys.stderr)

@@ -16,15 +16,12 @@ import yaml
 from pydantic import (AfterValidator, BaseModel, Field, PrivateAttr, ValidationError, create_model,
                       field_validator, model_validator)
 
+from .errors import ExperimentError, PluginBuildError  # noqa: F401  (re-exported: sphframe.config.ExperimentError)
 from .limits import MAX_FILE_BYTES, MAX_LIST_ITEMS, StrictModel, check_sampling
-from .registry import Registry, get_registry
+from .registry import Registry, autoload_hint, get_registry
 
 Point = Annotated[list[float], Field(min_length=2, max_length=3, description="coordinates (m)")]
 _MAX = f"{MAX_LIST_ITEMS:,}"
-
-
-class ExperimentError(ValueError):
-    """An experiment is invalid; the message names the field and the fix."""
 
 
 class _Model(StrictModel):
@@ -368,7 +365,7 @@ def _error_message(err) -> str:
     if err["type"] == "union_tag_invalid":
         ctx = err.get("ctx", {})
         return (f"unknown type {ctx.get('tag')!r}; installed: {ctx.get('expected_tags')} "
-                f"(see `sphframe plugins`)")
+                f"(see `sphframe plugins`){autoload_hint()}")
     if err["type"] == "value_error":  # a validator's own message names the fix
         return err["msg"].removeprefix("Value error, ")
     if err["type"] == "too_long_list":

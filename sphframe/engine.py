@@ -22,6 +22,7 @@ from numba.core.caching import FunctionCache
 
 from .context import BuildContext
 from .particles import FLUID
+from .registry import plugin_code
 
 
 @dataclass(frozen=True)
@@ -128,7 +129,7 @@ def _cached_njit(key: str, **options):
 
 
 def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0,
-                  delta: float = 0.0, fast_math: bool = False) -> Physics:
+                  delta: float = 0.0, fast_math: bool = False, registry=None) -> Physics:
     """The compiled loops for this plugin combination, built once per (types, configs, constants).
     ``fast_math`` compiles the pair loop with LLVM's fast-math flags (FMA contraction, reassociation,
     no NaN/inf/signed-zero semantics): faster, but not bit-identical to the strict default."""
@@ -139,12 +140,12 @@ def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: floa
         disk_key = repr((key, [_source_digest(p) for p in (kernel, viscosity, boundary)], _core_digest()))
         disk_key = hashlib.sha256(disk_key.encode()).hexdigest()
         physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps), float(delta),
-                                          bool(fast_math), disk_key)
+                                          bool(fast_math), disk_key, registry)
     return physics
 
 
 def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: float, fast_math: bool,
-             disk_key: str) -> Physics:
+             disk_key: str, registry=None) -> Physics:
     DIM = ctx.dim
     THREE = DIM == 3
     H = ctx.h
@@ -166,12 +167,16 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
     LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
     n_stress = viscosity.n_stress(DIM)
 
-    w, gradf = kernel.build(DIM, ctx.h)
-    visc = viscosity.build(ctx)
-    wall_force = boundary.build(ctx)
+    with plugin_code(kernel, "build", registry):
+        w, gradf = kernel.build(DIM, ctx.h)
+    with plugin_code(viscosity, "build", registry):
+        visc = viscosity.build(ctx)
+    with plugin_code(boundary, "build", registry):
+        wall_force = boundary.build(ctx)
     pressure, sound = tait(ctx)
     if SPS:
-        stress = viscosity.build_stress(ctx)
+        with plugin_code(viscosity, "build_stress", registry):
+            stress = viscosity.build_stress(ctx)
     else:
         @njit(inline="always")
         def stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):

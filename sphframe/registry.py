@@ -2,13 +2,20 @@
 
 Every plugin module, built-in or third-party, is found through the ``sphframe`` entry-point group and
 implements the hook ``sphframe_register(registry)``, in which it calls ``registry.register(cls)``.
-Each module's hook is called on its own, so a broken or clashing third-party plugin is reported (with
-its distribution's name) and skipped while the others load.
+Each module's hook is called on its own, so a broken third-party module is reported (with its
+distribution's name) and skipped while the others load.
+
+Precedence: sphframe's own modules register first (its entry points, then any module of
+``BUILTIN_MODULES`` an out-of-date install does not list), then third-party entry points in the
+order of their entry-point names.  A name registered twice in a family keeps the first
+registration; the clash is recorded in ``registry.problems`` with both distributions, and only that
+name is dropped: the rest of the clashing module registers normally.
 
 Set ``SPHFRAME_DISABLE_PLUGIN_AUTOLOAD=1`` to load only sphframe's own plugins.
 """
 from __future__ import annotations
 
+import contextlib
 import functools
 import os
 import warnings
@@ -17,11 +24,15 @@ from importlib import metadata
 
 import pluggy
 
+from .errors import PluginBuildError
 from .interfaces import FAMILIES, Plugin
 
 PROJECT = "sphframe"
 ENTRY_POINT_GROUP = "sphframe"
 DISABLE_ENV = "SPHFRAME_DISABLE_PLUGIN_AUTOLOAD"
+#: sphframe's own plugin modules (``sphframe_plugins.<name>``), as listed in pyproject.toml
+BUILTIN_MODULES = ("kernels", "viscosity", "boundaries", "integrators", "probes", "wavemakers", "gauges",
+                   "coastal_probes", "metrics")
 
 hookspec = pluggy.HookspecMarker(PROJECT)
 hookimpl = pluggy.HookimplMarker(PROJECT)
@@ -58,24 +69,37 @@ class Registry:
     _source: str = "user code"
 
     def register(self, cls: type[Plugin]) -> type[Plugin]:
-        family = _family_of(cls)
-        name = cls.type_name
-        if not name:
-            raise PluginError(f"{cls.__qualname__} from {self._source} has no type_name")
-        type_field = cls.Config.model_fields.get("type")
-        if type_field is None or type_field.default != name:
-            raise PluginError(
-                f"{family} plugin {name!r} from {self._source}: its Config needs a field "
-                f"`type: Literal[{name!r}] = {name!r}`"
-            )
+        """Add a plugin class.  From user code an invalid class raises :class:`PluginError`; while a
+        plugin module registers (its ``sphframe_register`` hook), an invalid class or a name taken
+        already is recorded in ``problems`` and skipped, and the module's other classes register."""
+        try:
+            family = _family_of(cls)
+            name = cls.type_name
+            if not name:
+                raise PluginError(f"{cls.__qualname__} from {self._source} has no type_name")
+            type_field = cls.Config.model_fields.get("type")
+            if type_field is None or type_field.default != name:
+                raise PluginError(
+                    f"{family} plugin {name!r} from {self._source}: its Config needs a field "
+                    f"`type: Literal[{name!r}] = {name!r}`"
+                )
+        except PluginError as exc:
+            if self._source == "user code":
+                raise
+            self.problems.append(str(exc))
+            return cls
         known = self.plugins[family].get(name)
-        if known is not None and known.cls is not cls:
-            raise PluginError(
-                f"duplicate {family} plugin name {name!r}: {self._source} ({cls.__module__}) "
-                f"clashes with the one from {known.source} ({known.module}); "
-                f"rename its type_name or uninstall one of the two distributions"
-            )
-        self.plugins[family][name] = PluginInfo(cls, family, name, self._source)
+        if known is not None and known.cls is not cls:  # the first registration wins
+            message = (f"duplicate {family} plugin name {name!r}: the one from {self._source} "
+                       f"({cls.__module__}.{cls.__qualname__}) is ignored; the one from {known.source} "
+                       f"({known.module}) is used: rename its type_name or uninstall one of the two "
+                       f"distributions")
+            if self._source == "user code":
+                raise PluginError(message)
+            self.problems.append(message)
+            return cls
+        if known is None:
+            self.plugins[family][name] = PluginInfo(cls, family, name, self._source)
         return cls
 
     # ---- look-up -------------------------------------------------------------------------------
@@ -84,7 +108,7 @@ class Registry:
             return self.plugins[family][name].cls
         except KeyError:
             known = ", ".join(sorted(self.plugins.get(family, {}))) or "none"
-            raise PluginError(f"unknown {family} type {name!r}; installed: {known}") from None
+            raise PluginError(f"unknown {family} type {name!r}; installed: {known}{autoload_hint()}") from None
 
     def names(self, family: str) -> list[str]:
         return sorted(self.plugins[family])
@@ -96,6 +120,25 @@ class Registry:
         for family, plugins in self.plugins.items():
             for name in sorted(plugins):
                 yield plugins[name]
+
+    def origin(self, cls) -> str | None:
+        """The distribution (and version) that registered ``cls``, or None."""
+        for plugins in self.plugins.values():
+            for info in plugins.values():
+                if info.cls is cls:
+                    return info.source
+        return None
+
+
+def autoload_disabled() -> bool:
+    return os.environ.get(DISABLE_ENV, "").strip().lower() in ("1", "true", "yes")
+
+
+def autoload_hint() -> str:
+    """What an unknown-type message adds when third-party plugins are switched off."""
+    if autoload_disabled():
+        return f" ({DISABLE_ENV} is set, so only sphframe's own plugins are loaded: unset it)"
+    return ""
 
 
 def _family_of(cls) -> str:
@@ -118,34 +161,40 @@ def _is_own(ep) -> bool:
 
 
 def build_registry(autoload: bool | None = None) -> Registry:
-    """Discover every plugin module and return a fresh registry."""
+    """Discover every plugin module and return a fresh registry (precedence: module docstring)."""
     if autoload is None:
-        autoload = os.environ.get(DISABLE_ENV, "").strip().lower() not in ("1", "true", "yes")
+        autoload = not autoload_disabled()
     pm = pluggy.PluginManager(PROJECT)
     pm.add_hookspecs(_Specs)
     registry = Registry()
     eps = sorted(metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: (not _is_own(e), e.name))
-    if not any(_is_own(ep) for ep in eps):
-        # Running from a source tree that was not pip-installed: register the built-ins directly.
-        import importlib
+    own = [ep for ep in eps if _is_own(ep)]
+    for ep in own:
+        _load_entry_point(pm, registry, ep)
+    # Running from a source tree that was not pip-installed, or from an install made before a module
+    # was added: register the built-ins directly (a module registered already is skipped).
+    import importlib
 
-        for mod in ("kernels", "viscosity", "boundaries", "integrators", "probes", "wavemakers", "gauges",
-                    "coastal_probes", "metrics"):
-            _register_module(pm, registry, importlib.import_module(f"sphframe_plugins.{mod}"),
-                             f"{PROJECT} (source tree)")
-    for ep in eps:
-        if not autoload and not _is_own(ep):
-            continue
-        label = _dist_label(ep)
-        try:
-            module = ep.load()
-        except Exception as exc:  # a broken plugin must not stop the others
-            registry.problems.append(f"cannot import plugin {ep.value!r} from {label}: {exc!r}")
-            continue
-        _register_module(pm, registry, module, label)
+    label = f"{PROJECT} (source tree)" if not own else _dist_label(own[0])
+    for mod in BUILTIN_MODULES:
+        _register_module(pm, registry, importlib.import_module(f"sphframe_plugins.{mod}"), label)
+    if autoload:
+        for ep in eps:
+            if not _is_own(ep):
+                _load_entry_point(pm, registry, ep)
     for problem in registry.problems:
         warnings.warn(problem, RuntimeWarning, stacklevel=2)
     return registry
+
+
+def _load_entry_point(pm, registry, ep):
+    label = _dist_label(ep)
+    try:
+        module = ep.load()
+    except Exception as exc:  # a broken plugin must not stop the others
+        registry.problems.append(f"cannot import plugin {ep.value!r} from {label}: {exc!r}")
+        return
+    _register_module(pm, registry, module, label)
 
 
 def _register_module(pm, registry, module, label):
@@ -177,10 +226,42 @@ def _default_registry(autoload: bool) -> Registry:
 
 def get_registry() -> Registry:
     """The process-wide registry (discovered once)."""
-    autoload = os.environ.get(DISABLE_ENV, "").strip().lower() not in ("1", "true", "yes")
-    return _default_registry(autoload)
+    return _default_registry(not autoload_disabled())
 
 
 def register(cls: type[Plugin]) -> type[Plugin]:
     """Register a plugin class from user code (no entry point needed); usable as a decorator."""
     return get_registry().register(cls)
+
+
+# ---- errors raised by plugin code ------------------------------------------------------------------
+def plugin_label(plugin, registry: Registry | None = None) -> str:
+    """``<family> plugin '<type>' from <distribution>`` for a plugin instance or class."""
+    cls = plugin if isinstance(plugin, type) else type(plugin)
+    family = getattr(cls, "family", "") or "unknown"
+    source = registry.origin(cls) if registry is not None else None
+    if source is None:
+        source = get_registry().origin(cls)
+    if source is None:  # not registered: an instance passed in from user code
+        top = cls.__module__.partition(".")[0]
+        dists = metadata.packages_distributions().get(top)
+        source = f"{dists[0]} {metadata.version(dists[0])}" if dists else f"user code ({cls.__module__})"
+    return f"{family} plugin {getattr(cls, 'type_name', '') or cls.__qualname__!r} from {source}"
+
+
+@contextlib.contextmanager
+def plugin_code(plugin, action: str, registry: Registry | None = None):
+    """Run plugin code (``with plugin_code(kernel, "build"): ...``): an exception it raises becomes a
+    one-line :class:`PluginBuildError` naming the plugin, its distribution, ``action`` and the
+    message (the original is chained as its cause).  An ExperimentError, already a message for the
+    user, passes unchanged."""
+    from .errors import ExperimentError
+
+    try:
+        yield
+    except ExperimentError:
+        raise
+    except Exception as exc:
+        text = " ".join(str(exc).split()) or "(no message)"
+        raise PluginBuildError(f"{plugin_label(plugin, registry)}: {action} failed: "
+                               f"{type(exc).__name__}: {text}") from exc

@@ -15,6 +15,7 @@ import numpy as np
 from .config import ExperimentError, expand_scene
 from .limits import BYTES_PER_PARTICLE, MAX_PARTICLES
 from .particles import FLUID, PADDLE, WALL, ParticleArrays
+from .registry import plugin_code
 
 CLEARANCE = 0.45  # fluid particles must be at least CLEARANCE*dx from a wall face
 #: fluid_layout -> (lattice offset from the lower corner, in dx; clearance from walls, in dx):
@@ -146,7 +147,10 @@ def build_particles(exp, boundary, wavemakers, ctx):
     """All particles of the scene, fluid first, then walls, then paddles."""
     dim, dx = exp.dim, exp.dx
     polylines = wall_polylines(exp)
-    paddle_lines = [(wm, np.asarray(wm.rest_polyline(ctx), float)) for wm in wavemakers]
+    paddle_lines = []
+    for wm in wavemakers:
+        with plugin_code(wm, "rest_polyline"):
+            paddle_lines.append((wm, np.asarray(wm.rest_polyline(ctx), float)))
     fluid_pos, surf = fluid_particles(exp, polylines + [(-1, pl, False) for _, pl in paddle_lines], dx)
     nf = fluid_pos.shape[1]
     parts = []
@@ -159,7 +163,8 @@ def build_particles(exp, boundary, wavemakers, ctx):
     parts.append(fl)
 
     def walls(points, closed, kind, group):
-        pos, nor, spacing, depth = boundary.discretise(points, dx, closed)
+        with plugin_code(boundary, "discretise"):
+            pos, nor, spacing, depth = boundary.discretise(points, dx, closed)
         w = ParticleArrays.empty(dim, len(pos))
         w.pos[:] = pos.T
         w.pos0[:] = pos.T
@@ -230,7 +235,9 @@ def estimate_particles(exp, boundary, paddle_lines) -> tuple[float, float]:
             fluid += _polygon_area(item.points) / dx / dx
     lines = [(pts, closed) for _, pts, closed in wall_polylines(exp)] + [(p, False) for p in paddle_lines]
     length = sum(_length(pts, closed) for pts, closed in lines)
-    return fluid, length * boundary.particles_per_length(dx)
+    with plugin_code(boundary, "particles_per_length"):
+        per_metre = boundary.particles_per_length(dx)
+    return fluid, length * per_metre
 
 
 def check_size(exp, boundary, paddle_lines) -> None:

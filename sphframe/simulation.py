@@ -32,7 +32,7 @@ from .limits import MAX_CELLS, check_sampling
 from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
 from .output import OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, LOST
-from .registry import PluginError, get_registry
+from .registry import PluginError, get_registry, plugin_code
 
 
 class SimulationError(RuntimeError):
@@ -127,7 +127,8 @@ def _make_mover(kinematics, group_id: int, dim: int):
 
 def _instantiate(registry, family, config):
     cls = registry.get(family, config.type)
-    return cls(config)
+    with plugin_code(cls, "__init__", registry):
+        return cls(config)
 
 
 def _scene_levels(exp):
@@ -196,7 +197,10 @@ class Simulation:
         # cells as large as the Verlet list's radius, so that the 3x3 stencil holds every listed pair
         self._list_radius = self.ctx.support * (1.0 + exp.neighbour_skin)
         # size guards from the geometry alone, before anything large is allocated
-        paddle_lines = [np.asarray(wm.rest_polyline(self.ctx), float) for wm in self.wavemakers]
+        paddle_lines = []
+        for wm in self.wavemakers:
+            with plugin_code(wm, "rest_polyline", self.registry):
+                paddle_lines.append(np.asarray(wm.rest_polyline(self.ctx), float))
         _scene.check_size(exp, self.boundary, paddle_lines)
         if exp.domain is None:
             self._check_cells(*_scene.scene_box(exp, paddle_lines, self.ctx.support))
@@ -220,9 +224,10 @@ class Simulation:
         self._check_cells(lo, hi, self.grid.n_cells)
 
         self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon,
-                                     exp.density_diffusion, exp.fast_math)
+                                     exp.density_diffusion, exp.fast_math, registry=self.registry)
         self.use_xsph = exp.xsph_epsilon > 0.0
-        self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
+        with plugin_code(self.viscosity, "viscous_dt", self.registry):
+            self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
         self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),
                            sig=np.zeros(n), flags=np.zeros(n, np.int64), press=np.zeros(n),
                            csound=np.zeros(n), tau=np.zeros((self.physics.n_stress, n)),
@@ -248,7 +253,10 @@ class Simulation:
         self._sorted_at = -(10**9)
         self._lower3 = self.grid.lower
         self._inv_cell = 1.0 / self.grid.cell
-        self._movers = [_make_mover(wm.build(self.ctx), k + 1, dim) for k, wm in enumerate(self.wavemakers)]
+        self._movers = []
+        for k, wm in enumerate(self.wavemakers):
+            with plugin_code(wm, "build", self.registry):
+                self._movers.append(_make_mover(wm.build(self.ctx), k + 1, dim))
         self.time = 0.0
         self.step_count = 0
         self.dt = 0.0
@@ -258,10 +266,12 @@ class Simulation:
         self._max_lost = int(exp.stability.max_lost_fraction * self.state.count(FLUID))
         self._output_path = output_path
         self._overwrite = overwrite
-        self.integrator.setup(self)
+        with plugin_code(self.integrator, "setup", self.registry):
+            self.integrator.setup(self)
         self.move_paddles(0.0)
         for probe in self.probes:
-            probe.setup(self)
+            with plugin_code(probe, "setup", self.registry):
+                probe.setup(self)
 
     def _check_probes(self):
         names = [p.name for p in self.probes]
@@ -460,7 +470,9 @@ class Simulation:
         writer.write_header(self.exp.model_dump_json(), versions(self.registry), attrs,
                             {"pid": s.pid[inv], "kind": s.kind[inv], "mass": s.mass[inv]})
         for k, wm in enumerate(self.wavemakers):
-            writer.write_meta(f"wavemaker_{k}", wm.summary(self.ctx))
+            with plugin_code(wm, "summary", self.registry):
+                summary = wm.summary(self.ctx)
+            writer.write_meta(f"wavemaker_{k}", summary)
 
     # ---- the run loop ------------------------------------------------------------------------------
     def run(self, progress=None, progress_every: float = 2.0, write: bool = True) -> RunResult:

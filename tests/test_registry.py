@@ -153,3 +153,143 @@ def test_third_party_kernel_runs_an_experiment(tmp_path):
     result = sim.run()
     assert result.status == "completed" and result.steps > 10
     assert type(sim.kernel).__module__ == "sphframe_demo_plugin"
+
+
+# ---- clashes drop only the clashing name ---------------------------------------------------------
+def _kernel_class(name, module):
+    from typing import Literal
+
+    config = type(f"{name}_config", (PluginConfig,), {"__annotations__": {"type": Literal[name]},
+                                                      "type": name, "__module__": module})
+
+    class K(Kernel):
+        type_name = name
+        Config = config
+
+        def sigma(self, dim):
+            return 1.0
+
+        def shape_functions(self):
+            raise NotImplementedError
+
+    K.__module__ = module
+    return K
+
+
+def _module_registering(name, classes):
+    mod = types.ModuleType(name)
+
+    @hookimpl
+    def sphframe_register(registry):
+        for cls in classes:
+            registry.register(cls)
+
+    mod.sphframe_register = sphframe_register
+    return mod
+
+
+def test_a_clash_drops_only_the_clashing_name():
+    """Two third-party distributions both register kernel 'shared'; each has another plugin too.
+    The first keeps 'shared', the second loses only that name, and the problem names both."""
+    import pluggy
+
+    from sphframe.registry import _Specs
+
+    first = [_kernel_class("shared", "alpha_mod"), _kernel_class("alpha_only", "alpha_mod")]
+    second = [_kernel_class("shared", "beta_mod"), _kernel_class("beta_only", "beta_mod")]
+    reg = build_registry(autoload=False)
+    pm = pluggy.PluginManager("sphframe")
+    pm.add_hookspecs(_Specs)
+    _register_module(pm, reg, _module_registering("alpha_mod", first), "alpha-physics 1.0")
+    _register_module(pm, reg, _module_registering("beta_mod", second), "beta-physics 2.0")
+    assert reg.get("kernel", "shared") is first[0]  # first registered wins
+    assert reg.get("kernel", "alpha_only") is first[1]
+    assert reg.get("kernel", "beta_only") is second[1]  # the rest of the clashing package is usable
+    assert reg.plugins["kernel"]["beta_only"].source == "beta-physics 2.0"
+    clash = [p for p in reg.problems if "shared" in p]
+    assert len(clash) == 1 and "alpha-physics 1.0" in clash[0] and "beta-physics 2.0" in clash[0]
+    assert not any("beta_only" in p or "alpha_only" in p for p in reg.problems)
+
+
+def test_an_invalid_class_in_a_module_is_skipped_alone():
+    import pluggy
+
+    from sphframe.registry import _Specs
+
+    class NoName(Kernel):
+        Config = PluginConfig
+
+        def sigma(self, dim):
+            return 1.0
+
+        def shape_functions(self):
+            raise NotImplementedError
+
+    good = _kernel_class("gamma_ok", "gamma_mod")
+    reg = Registry()
+    pm = pluggy.PluginManager("sphframe")
+    pm.add_hookspecs(_Specs)
+    _register_module(pm, reg, _module_registering("gamma_mod", [NoName, good]), "gamma-physics 0.3")
+    assert reg.get("kernel", "gamma_ok") is good
+    assert any("NoName" in p and "gamma-physics 0.3" in p for p in reg.problems)
+
+
+def test_unknown_type_mentions_the_autoload_switch():
+    exp = os.path.join(os.path.dirname(__file__), "..", "examples", "dam_break_2d.yaml")
+    env = dict(os.environ, SPHFRAME_DISABLE_PLUGIN_AUTOLOAD="1")
+    out = subprocess.run([sys.executable, "-m", "sphframe.cli", "validate", str(exp), "--set", "kernel.type=lucy"],
+                         capture_output=True, text=True, env=env)
+    assert out.returncode == 2
+    assert "unknown type 'lucy'" in out.stderr and "SPHFRAME_DISABLE_PLUGIN_AUTOLOAD is set" in out.stderr
+
+
+# ---- exceptions from plugin code become one line naming the plugin and its distribution -------------
+FAULTY = '''
+from typing import Literal
+from sphframe import PluginConfig, Viscosity, hookimpl
+
+
+class FaultyConfig(PluginConfig):
+    type: Literal["faulty"] = "faulty"
+
+
+class Faulty(Viscosity):
+    """A viscosity whose build() raises."""
+    type_name = "faulty"
+    Config = FaultyConfig
+
+    def build(self, ctx):
+        raise ValueError("nu must be positive,\\n got -1")
+
+
+@hookimpl
+def sphframe_register(registry):
+    registry.register(Faulty)
+'''
+
+
+def _install_fake_distribution(where):
+    """A distribution importlib.metadata finds on PYTHONPATH: a module and its dist-info."""
+    (where / "faulty_physics.py").write_text(FAULTY)
+    info = where / "faulty_physics-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: faulty-physics\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text("[sphframe]\nfaulty = faulty_physics\n")
+
+
+@pytest.mark.parametrize("command", [["validate", "--build"], ["run", "-q"]])
+def test_a_plugin_build_error_is_one_line_naming_plugin_and_distribution(tmp_path, command):
+    _install_fake_distribution(tmp_path)
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")]))
+    exp = os.path.join(os.path.dirname(__file__), "..", "examples", "dam_break_2d.yaml")
+    args = [sys.executable, "-m", "sphframe.cli", *command, exp, "--set", "viscosity.type=faulty",
+            "--set", "dx=0.02", "--set", f"output.path={tmp_path / 'out.h5'}"]
+    out = subprocess.run(args, capture_output=True, text=True, env=env)
+    assert out.returncode == 2, out.stderr
+    lines = out.stderr.strip().splitlines()
+    assert lines == ["error: viscosity plugin 'faulty' from faulty-physics 1.0: build failed: ValueError: "
+                     "nu must be positive, got -1"], out.stderr
+    debug = subprocess.run(args + ["--debug"], capture_output=True, text=True, env=env)
+    assert debug.returncode == 2
+    assert "Traceback" in debug.stderr and "faulty_physics.py" in debug.stderr
+    assert debug.stderr.strip().splitlines()[-1] == lines[0]

@@ -1,0 +1,14 @@
+"""The errors sphframe reports to the user as one line (``sphframe ...`` prints ``error: ...`` and
+exits with status 2)."""
+from __future__ import annotations
+
+
+class ExperimentError(ValueError):
+    """An experiment is invalid; the message names the field and the fix."""
+
+
+class PluginBuildError(ExperimentError):
+    """Plugin code raised while the run was being built (a plugin's ``build()``, ``discretise``,
+    ``rest_polyline``, a term's builder, a probe's ``setup`` ...).  The message names the plugin,
+    the distribution it comes from, what it was doing and the original message; the original
+    exception is chained (``sphframe run --debug`` prints its traceback)."""
