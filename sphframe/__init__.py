@@ -1,6 +1,6 @@
 """sphframe: weakly-compressible SPH for coastal engineering.
 
-Layers (see docs/architecture.md): ``interfaces`` (the six plugin families) -> ``registry``
+Layers (see docs/architecture.md): ``interfaces`` (the plugin families; docs/plugins.md) -> ``registry``
 (pluggy discovery) -> ``config`` (experiments as pydantic data) -> ``scene`` (particles) ->
 ``engine`` (plugins composed into compiled loops) -> ``simulation`` (run loop, checks) -> ``output``.
 Submodules are imported lazily so that ``sphframe.analysis`` stays light.
@@ -16,6 +16,9 @@ _LAZY = {
     "Boundary": "interfaces", "Wavemaker": "interfaces", "Integrator": "interfaces",
     "Probe": "interfaces", "PluginConfig": "interfaces", "get_registry": "registry",
     "register": "registry", "hookimpl": "registry", "run_experiment": "api",
+    "Term": "interfaces", "TermFunctions": "interfaces", "TermEnv": "interfaces", "PrePass": "interfaces",
+    "FieldSpec": "interfaces", "PairArrays": "interfaces", "ProbeConfig": "interfaces", "Metric": "interfaces",
+    "PluginBuildError": "errors",
 }
 
 __all__ = sorted(_LAZY) + ["__version__"]

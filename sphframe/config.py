@@ -240,6 +240,13 @@ def _union(models):
 
 _MODELS: dict[int, type[BaseModel]] = {}
 
+#: plugin families an experiment lists (family -> experiment field)
+LIST_FAMILIES = {"wavemaker": "wavemakers", "probe": "probes", "term": "terms"}
+_LIST_NOTES = {"term": "; extra terms of the equations, composed into the pair loop in this order "
+               "after those implied by density_diffusion and xsph_epsilon (docs/plugins.md)"}
+#: the top-level fields that stand for a built-in term: field -> (term type, its config field)
+TERM_SHORTHANDS = {"density_diffusion": ("density_diffusion", "delta"), "xsph_epsilon": ("xsph", "epsilon")}
+
 
 def experiment_model(registry: Registry | None = None) -> type[BaseModel]:
     """The pydantic Experiment model for the installed plugins."""
@@ -256,14 +263,29 @@ def experiment_model(registry: Registry | None = None) -> type[BaseModel]:
         default_model = registry.get(family, default).Config if default in registry.names(family) else models[0]
         fields[family] = (_union(models), Field(default_factory=default_model,
                                                 description=f"{family} plugin, chosen by `type:`"))
-    for family, key_name in (("wavemaker", "wavemakers"), ("probe", "probes")):
+    for family, key_name in LIST_FAMILIES.items():
         models = registry.config_models(family)
         item = _union(models) if models else dict
         fields[key_name] = (list[item], Field(default_factory=list,
-                                              description=f"{family} plugins (at most {_MAX})"))
+                                              description=f"{family} plugins (at most {_MAX})"
+                                              + _LIST_NOTES.get(family, "")))
     model = create_model("Experiment", __base__=ExperimentBase, **fields)
     _MODELS[hash(key)] = model
     return model
+
+
+def term_configs(exp, registry: Registry | None = None) -> list:
+    """The experiment's terms, in the order they enter the pair loop: those the top-level shorthands
+    imply (``density_diffusion: delta`` -> ``{type: density_diffusion, delta: ...}``, ``xsph_epsilon:
+    e`` -> ``{type: xsph, epsilon: ...}``, when non-zero), then the ``terms`` list."""
+    registry = registry or get_registry()
+    implied = []
+    for field_name, (term_type, option) in TERM_SHORTHANDS.items():
+        value = getattr(exp, field_name)
+        if value:
+            cls = registry.get("term", term_type)
+            implied.append(cls.Config(type=term_type, **{option: value}))
+    return implied + list(exp.terms)
 
 
 class ExperimentBase(_Model):
@@ -302,7 +324,20 @@ class ExperimentBase(_Model):
                 if not b > a:
                     raise ValueError("domain.upper must exceed domain.lower on every axis")
         self._check_probes()
+        self._check_terms()
         return self
+
+    def _check_terms(self):
+        """A built-in term is given once: by its top-level field or in ``terms``, not both."""
+        for field_name, (term_type, option) in TERM_SHORTHANDS.items():
+            if not getattr(self, field_name):
+                continue
+            for k, term in enumerate(self.terms):
+                kind = term.get("type") if isinstance(term, dict) else getattr(term, "type", None)
+                if kind == term_type:
+                    raise ValueError(f"{field_name} = {getattr(self, field_name)} and terms.{k} (type "
+                                     f"{term_type}) both ask for the same term: keep one (the field "
+                                     f"is short for terms: [{{type: {term_type}, {option}: ...}}])")
 
     def _check_probes(self):
         """Sampling bounds (limits.py) and names usable as the output's /probes/<name> dataset."""
@@ -320,7 +355,8 @@ class ExperimentBase(_Model):
         return self.h_factor * math.sqrt(self.dim) * self.dx
 
 
-_UNION_FIELDS = {"kernel", "viscosity", "boundary", "integrator", "wavemakers", "probes", "scene", "segments"}
+_UNION_FIELDS = {"kernel", "viscosity", "boundary", "integrator", "wavemakers", "probes", "terms", "scene",
+                 "segments"}
 
 
 def _readable_loc(loc) -> str:
@@ -333,7 +369,7 @@ def _readable_loc(loc) -> str:
         parts.append(str(loc[i]))
         is_union = loc[i] in _UNION_FIELDS or (i > 0 and loc[i - 1] in _UNION_FIELDS and isinstance(loc[i], int))
         nxt = loc[i + 1] if i + 1 < len(loc) else None
-        if is_union and isinstance(nxt, str) and not (loc[i] in ("wavemakers", "probes", "scene")):
+        if is_union and isinstance(nxt, str) and not (loc[i] in ("wavemakers", "probes", "terms", "scene")):
             tag = nxt
             i += 1
         i += 1

@@ -1,12 +1,18 @@
 """Composition of the chosen plugins into specialised compiled loops.
 
-``build_physics(kernel, viscosity, boundary, ctx, xsph_eps, delta, fast_math)`` returns a :class:`Physics` bundle whose
-``rates`` function is one ``@njit(parallel=True)`` gather loop specialised for that combination: the
-kernel's W and grad W, the viscosity's pair term (and, for SPS, its stress from a first velocity-
-gradient pass), the boundary's wall force, XSPH and delta-SPH density diffusion are inlined, constants (h, c0, B, rho0, gravity,
-dimension) are frozen at build time and branches on them vanish at compile time.  Each thread owns
-particle i and only writes i's rates (gather, no scatter races); the pairs come from the Verlet list
-``nbr[i, :nnb[i]]`` (neighbours.build_neighbour_list).  Bundles are cached per combination.
+``build_physics(kernel, viscosity, boundary, ctx, terms, fast_math)`` returns a :class:`Physics`
+bundle whose ``rates`` function is one ``@njit(parallel=True)`` gather loop specialised for that
+combination: the kernel's W and grad W, the viscosity's pair term (and, for SPS, its stress from a
+velocity-gradient pass), the boundary's wall force and the chosen terms (sphframe.terms folds them
+into one inlined chain: delta-SPH density diffusion and XSPH are such terms) are inlined, constants
+(h, c0, B, rho0, gravity, dimension) are frozen at build time and branches on them vanish at compile
+time.  Each thread owns particle i and only writes i's rates (gather, no scatter races); the pairs
+come from the Verlet list ``nbr[i, :nnb[i]]`` (neighbours.build_neighbour_list).  Bundles are cached
+per combination.
+
+The loop is assembled from small builders, one per pass: ``_particle_factors`` (EoS and per-particle
+factors), ``_gradient_stress`` (SPS, current state), ``_term_prepass``, ``_particle_rates`` (the main
+gather pass) and ``_lagged_stress`` (SPS, lagged); ``_make_rates`` strings them together.
 """
 from __future__ import annotations
 
@@ -21,8 +27,10 @@ from numba import njit, prange
 from numba.core.caching import FunctionCache
 
 from .context import BuildContext
+from .interfaces import PairArrays
 from .particles import FLUID
 from .registry import plugin_code
+from .terms import FieldSlot, TermChain, compose_terms
 
 
 @dataclass(frozen=True)
@@ -34,6 +42,8 @@ class Physics:
     n_stress: int  # stress components per particle (tau / rho^2)
     n_vgrad: int  # velocity-gradient components kept between evaluations (lagged SPS)
     ctx: BuildContext
+    position: bool = False  # some term corrects the advection velocity (rates.xsph is written)
+    fields: tuple[FieldSlot, ...] = ()  # rows of the term-owned per-particle fields array
 
 
 def tait(ctx: BuildContext):
@@ -64,7 +74,7 @@ def tait(ctx: BuildContext):
 
 
 def _key(plugin):
-    return (type(plugin), plugin.config)
+    return (type(plugin), plugin.config.model_dump_json())
 
 
 _CACHE: dict = {}
@@ -108,10 +118,10 @@ def _source_digest(obj) -> str:
 
 
 def _core_digest() -> str:
-    from . import context, neighbours
+    from . import context, interfaces, neighbours, terms
 
     digest = hashlib.sha256()
-    for mod in (context, neighbours):
+    for mod in (context, interfaces, neighbours, terms):
         with open(inspect.getsourcefile(mod), "rb") as f:
             digest.update(f.read())
     return digest.hexdigest()
@@ -128,71 +138,140 @@ def _cached_njit(key: str, **options):
     return wrap
 
 
-def build_physics(kernel, viscosity, boundary, ctx: BuildContext, xsph_eps: float = 0.0,
-                  delta: float = 0.0, fast_math: bool = False, registry=None) -> Physics:
-    """The compiled loops for this plugin combination, built once per (types, configs, constants).
-    ``fast_math`` compiles the pair loop with LLVM's fast-math flags (FMA contraction, reassociation,
-    no NaN/inf/signed-zero semantics): faster, but not bit-identical to the strict default."""
-    key = (_key(kernel), _key(viscosity), _key(boundary), ctx, float(xsph_eps), float(delta),
+
+def build_physics(kernel, viscosity, boundary, ctx: BuildContext, terms=(), fast_math: bool = False,
+                  registry=None) -> Physics:
+    """The compiled loops for this plugin combination (``terms``: Term plugins, in order), built once
+    per (types, configs, constants).  ``fast_math`` compiles the pair loop with LLVM's fast-math flags
+    (FMA contraction, reassociation, no NaN/inf/signed-zero semantics): faster, but not
+    bit-identical to the strict default.  An exception from plugin code becomes a PluginBuildError
+    naming the plugin (``registry`` says which distribution it came from)."""
+    terms = tuple(terms)
+    key = (_key(kernel), _key(viscosity), _key(boundary), tuple(_key(t) for t in terms), ctx,
            bool(fast_math))
     physics = _CACHE.get(key)
     if physics is None:
-        disk_key = repr((key, [_source_digest(p) for p in (kernel, viscosity, boundary)], _core_digest()))
-        disk_key = hashlib.sha256(disk_key.encode()).hexdigest()
-        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, ctx, float(xsph_eps), float(delta),
-                                          bool(fast_math), disk_key, registry)
+        sources = [_source_digest(p) for p in (kernel, viscosity, boundary, *terms)]
+        disk_key = hashlib.sha256(repr((key, sources, _core_digest())).encode()).hexdigest()
+        physics = _CACHE[key] = _compose(kernel, viscosity, boundary, terms, ctx, bool(fast_math),
+                                          disk_key, registry)
     return physics
 
 
-def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: float, fast_math: bool,
-             disk_key: str, registry=None) -> Physics:
-    DIM = ctx.dim
-    THREE = DIM == 3
-    H = ctx.h
-    SUP2 = (kernel.support * ctx.h) ** 2
-    ETA2 = ctx.eta2
-    GX, GY, GZ = ctx.gravity
-    RHO0 = ctx.rho0
-    XSPH = eps > 0.0
-    EPS = eps
-    DDT = delta > 0.0
-    # a fluid particle between depth and depth + dx behind a wall particle has crossed it; further
-    # behind is fluid on the far side of a thin wall (a recurve's pocket under its crown), which a
-    # particle going through (< 0.1 dx per step) cannot reach without passing the band
-    CROSS_BAND = ctx.dx
-    DDT_C = 2.0 * delta * ctx.h * ctx.c0  # 2 delta h c0 of the Brookshaw Laplacian
-    HYD = ctx.rho0 * ctx.g / ctx.c0**2  # hydrostatic density gradient rho0 g / c0^2 (kg/m^4)
-    FLUID_LIKE = boundary.fluid_like
-    SPS = viscosity.needs_velocity_gradient
-    LAGGED = SPS and bool(getattr(viscosity.config, "lagged_stress", False))
-    n_stress = viscosity.n_stress(DIM)
+@dataclass(frozen=True)
+class _Parts:
+    """The compiled pieces of the plugins and the flags the loops branch on (at compile time)."""
 
+    w: Callable
+    gradf: Callable
+    visc: Callable
+    wall_force: Callable
+    stress: Callable
+    terms: TermChain
+    sup2: float  # squared kernel support (m^2)
+    fluid_like: bool  # walls obey continuity and pressure like fluid (dynamic boundaries)
+    sps: bool  # the viscosity needs the velocity gradient
+    lagged: bool  # ... of the previous evaluation
+    n_stress: int
+
+
+def _build_parts(kernel, viscosity, boundary, terms, ctx, registry) -> _Parts:
     with plugin_code(kernel, "build", registry):
-        w, gradf = kernel.build(DIM, ctx.h)
+        w, gradf = kernel.build(ctx.dim, ctx.h)
+        sup2 = (kernel.support * ctx.h) ** 2
     with plugin_code(viscosity, "build", registry):
         visc = viscosity.build(ctx)
-    with plugin_code(boundary, "build", registry):
-        wall_force = boundary.build(ctx)
-    pressure, sound = tait(ctx)
-    if SPS:
+        sps = bool(viscosity.needs_velocity_gradient)
+        lagged = sps and bool(getattr(viscosity.config, "lagged_stress", False))
+        n_stress = viscosity.n_stress(ctx.dim)
+    if sps:
         with plugin_code(viscosity, "build_stress", registry):
             stress = viscosity.build_stress(ctx)
     else:
-        @njit(inline="always")
-        def stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):
-            return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        stress = _no_stress
+    with plugin_code(boundary, "build", registry):
+        wall_force = boundary.build(ctx)
+        fluid_like = bool(boundary.fluid_like)
+    chain = compose_terms(terms, ctx, w, gradf, registry)
+    return _Parts(w=w, gradf=gradf, visc=visc, wall_force=wall_force, stress=stress, terms=chain,
+                  sup2=sup2, fluid_like=fluid_like, sps=sps, lagged=lagged, n_stress=n_stress)
 
+
+@njit(inline="always")
+def _no_stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):
+    return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+
+
+def _compose(kernel, viscosity, boundary, terms, ctx: BuildContext, fast_math: bool, disk_key: str,
+             registry) -> Physics:
+    parts = _build_parts(kernel, viscosity, boundary, terms, ctx, registry)
     parallel = _cached_njit(disk_key, parallel=True)
+    loops = _cached_njit(disk_key, parallel=True, fastmath=True) if fast_math else parallel
+    return Physics(rates=_make_rates(loops, parts, ctx), eos=_make_eos(parallel, ctx),
+                   dt_limits=_make_dt_limits(parallel, ctx), shepard=_make_shepard(parallel, parts, ctx),
+                   n_stress=parts.n_stress, n_vgrad=ctx.dim * ctx.dim if parts.lagged else 0, ctx=ctx,
+                   position=parts.terms.position, fields=parts.terms.fields)
 
-    @parallel
-    def eos(rho, press, csound):
-        for i in prange(rho.shape[0]):
-            press[i] = pressure(rho[i])
-            csound[i] = sound(rho[i])
+
+# ---- the rates: one parallel function, one prange loop per pass -------------------------------------
+def _make_rates(loops, parts: _Parts, ctx: BuildContext):
+    """``rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, vol, tau,
+    vgrad, nbr, nnb, acc, drho, xsph, sig, flags, fields)``: fills the EoS arrays, then acc (with
+    gravity), drho, xsph (when some term has a position part), sig (max h|v.r|/(r^2+eta^2) over
+    fluid pairs, for the time step), flags (wall index + 1 of a crossing) and the terms' fields."""
+    SPS, LAGGED = parts.sps, parts.lagged
+    PREPASS = parts.terms.prepass
+    factors = _particle_factors(ctx)
+    gradient_stress = _gradient_stress(parts, ctx)
+    term_prepass = _term_prepass(parts, ctx)
+    particle_rates = _particle_rates(parts, ctx)
+    lagged_stress = _lagged_stress(parts, ctx)
+
+    @loops
+    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, vol, tau, vgrad,
+              nbr, nnb, acc, drho, xsph, sig, flags, fields):
+        n = rho.shape[0]
+        for i in prange(n):  # per-particle factors, so that pairs need no division for them
+            factors(i, rho, mass, press, prho2, vol, csound)
+        P = PairArrays(pos, vel, rho, mass, kind, vol, press, csound)  # what the terms may read
+        if SPS and not LAGGED:  # velocity gradient -> sub-particle stress of the current state
+            for i in prange(n):
+                gradient_stress(i, pos, vel, rho, kind, vol, tau, nbr, nnb)
+        if PREPASS:  # the terms' pre-pass: per-particle results into their fields
+            for i in prange(n):
+                term_prepass(i, pos, vel, rho, mass, kind, nbr, nnb, P, fields)
+        for i in prange(n):  # main pass: continuity, momentum, terms, time-step data, wall crossings
+            particle_rates(i, pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, vol,
+                           tau, vgrad, nbr, nnb, acc, drho, xsph, sig, flags, P, fields)
+        if SPS and LAGGED:  # the stress of this state, used by the next evaluation
+            for i in prange(n):
+                lagged_stress(i, rho, kind, tau, vgrad)
+
+    return rates
+
+
+def _particle_factors(ctx: BuildContext):
+    pressure, sound = tait(ctx)
+
+    @njit(inline="always")
+    def factors(i, rho, mass, press, prho2, vol, csound):
+        p = pressure(rho[i])
+        press[i] = p
+        prho2[i] = p / (rho[i] * rho[i])
+        vol[i] = mass[i] / rho[i]
+        csound[i] = sound(rho[i])
+
+    return factors
+
+
+def _store_stress(parts: _Parts, ctx: BuildContext):
+    """``store(tau, i, g00, ..., g22, rho_i)``: tau[:, i] = (sub-particle stress of i) / rho_i^2,
+    the form the pair terms use."""
+    THREE = ctx.dim == 3
+    stress = parts.stress
 
     @njit(inline="always")
     def store_stress(tau, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, rho_i):
-        """tau[:, i] = (sub-particle stress of i) / rho_i^2, the form the pair terms use."""
         t = stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho_i)
         inv = 1.0 / (rho_i * rho_i)
         if THREE:
@@ -203,199 +282,287 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
             tau[1, i] = t[1] * inv
             tau[2, i] = t[3] * inv
 
-    @(_cached_njit(disk_key, parallel=True, fastmath=True) if fast_math else parallel)
-    def rates(pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, vol, tau, vgrad,
-              nbr, nnb, acc, drho, xsph, sig, flags):
-        n = rho.shape[0]
-        for i in prange(n):  # per-particle factors, so that pairs need no division for them
-            p = pressure(rho[i])
-            press[i] = p
-            prho2[i] = p / (rho[i] * rho[i])
-            vol[i] = mass[i] / rho[i]
+    return store_stress
+
+
+def _gradient_stress(parts: _Parts, ctx: BuildContext):
+    """Velocity gradient of fluid particle i over the current state, then its SPS stress."""
+    THREE = ctx.dim == 3
+    SUP2, FLUID_LIKE = parts.sup2, parts.fluid_like
+    gradf = parts.gradf
+    store_stress = _store_stress(parts, ctx)
+
+    @njit(inline="always")
+    def gradient_stress(i, pos, vel, rho, kind, vol, tau, nbr, nnb):
+        if kind[i] != FLUID:
+            for c in range(tau.shape[0]):
+                tau[c, i] = 0.0
+            return
+        xi = pos[0, i]
+        yi = pos[1, i]
+        zi = pos[2, i] if THREE else 0.0
+        ui = vel[0, i]
+        vi = vel[1, i]
+        wi = vel[2, i] if THREE else 0.0
+        g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        for kk in range(nnb[i]):  # the Verlet list: pairs within support + skin
+            j = nbr[i, kk]
+            if kind[j] != FLUID and not FLUID_LIKE:
+                continue
+            rx = xi - pos[0, j]
+            ry = yi - pos[1, j]
+            rz = (zi - pos[2, j]) if THREE else 0.0
+            r2 = rx * rx + ry * ry + rz * rz
+            if r2 >= SUP2:
+                continue
+            F = gradf(math.sqrt(r2)) * vol[j]
+            du = vel[0, j] - ui
+            dv = vel[1, j] - vi
+            g00 += du * F * rx
+            g01 += du * F * ry
+            g10 += dv * F * rx
+            g11 += dv * F * ry
+            if THREE:
+                dw = vel[2, j] - wi
+                g02 += du * F * rz
+                g12 += dv * F * rz
+                g20 += dw * F * rx
+                g21 += dw * F * ry
+                g22 += dw * F * rz
+        store_stress(tau, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, rho[i])
+
+    return gradient_stress
+
+
+def _lagged_stress(parts: _Parts, ctx: BuildContext):
+    """The SPS stress of fluid particle i from the velocity gradient the main pass kept."""
+    THREE = ctx.dim == 3
+    store_stress = _store_stress(parts, ctx)
+
+    @njit(inline="always")
+    def lagged_stress(i, rho, kind, tau, vgrad):
+        if kind[i] != FLUID:
+            for c in range(tau.shape[0]):
+                tau[c, i] = 0.0
+            return
+        if THREE:
+            store_stress(tau, i, vgrad[0, i], vgrad[1, i], vgrad[4, i], vgrad[2, i], vgrad[3, i],
+                         vgrad[5, i], vgrad[6, i], vgrad[7, i], vgrad[8, i], rho[i])
+        else:
+            store_stress(tau, i, vgrad[0, i], vgrad[1, i], 0.0, vgrad[2, i], vgrad[3, i], 0.0,
+                         0.0, 0.0, 0.0, rho[i])
+
+    return lagged_stress
+
+
+def _term_prepass(parts: _Parts, ctx: BuildContext):
+    """The terms' pre-pass over the pairs of fluid particle i (within the support), then their store."""
+    THREE = ctx.dim == 3
+    SUP2 = parts.sup2
+    ON_WALLS = parts.terms.prepass_on_walls
+    gradf = parts.gradf
+    pre_pair, pre_init, pre_store = parts.terms.pre_pair, parts.terms.pre_init, parts.terms.pre_store
+
+    @njit(inline="always")
+    def term_prepass(i, pos, vel, rho, mass, kind, nbr, nnb, P, fields):
+        if kind[i] != FLUID:
+            return
+        xi = pos[0, i]
+        yi = pos[1, i]
+        zi = pos[2, i] if THREE else 0.0
+        ps = pre_init()
+        for kk in range(nnb[i]):
+            j = nbr[i, kk]
+            kj = kind[j]
+            if kj != FLUID and not ON_WALLS:
+                continue
+            rx = xi - pos[0, j]
+            ry = yi - pos[1, j]
+            rz = (zi - pos[2, j]) if THREE else 0.0
+            r2 = rx * rx + ry * ry + rz * rz
+            if r2 >= SUP2:
+                continue
+            r = math.sqrt(r2)
+            vx = vel[0, i] - vel[0, j]
+            vy = vel[1, i] - vel[1, j]
+            vz = (vel[2, i] - vel[2, j]) if THREE else 0.0
+            ps = pre_pair(ps, i, j, kj, rx, ry, rz, r2, r, gradf(r), vx, vy, vz, rho[i], rho[j], mass[j], P,
+                          fields)
+        pre_store(i, ps, P, fields)
+
+    return term_prepass
+
+
+def _particle_rates(parts: _Parts, ctx: BuildContext):
+    """The main gather pass for particle i: continuity, pressure + viscosity + wall force, the
+    terms, the time-step datum and the wall-crossing flag."""
+    DIM = ctx.dim
+    THREE = DIM == 3
+    H, ETA2, SUP2 = ctx.h, ctx.eta2, parts.sup2
+    GX, GY, GZ = ctx.gravity
+    FLUID_LIKE = parts.fluid_like
+    LAGGED = parts.sps and parts.lagged
+    T = parts.terms
+    TERMS, TERMS_ON_WALLS, FINISH, POSITION = T.active, T.active and T.on_walls, T.finishing, T.position
+    term_pair, term_init, term_finish = T.pair, T.init, T.finish
+    gradf, visc, wall_force = parts.gradf, parts.visc, parts.wall_force
+    # a fluid particle between depth and depth + dx behind a wall particle has crossed it; further
+    # behind is fluid on the far side of a thin wall (a recurve's pocket under its crown), which a
+    # particle going through (< 0.1 dx per step) cannot reach without passing the band
+    CROSS_BAND = ctx.dx
+
+    @njit(inline="always")
+    def particle_rates(i, pos, vel, rho, mass, kind, normal, spacing, depth, press, csound, prho2, vol,
+                       tau, vgrad, nbr, nnb, acc, drho, xsph, sig, flags, P, fields):
+        is_fluid = kind[i] == FLUID
+        ax = ay = az = dr = sx = sy = sz = smax = 0.0
+        flag = 0
+        g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
+        ts = term_init()
+        if is_fluid or FLUID_LIKE:
+            xi = pos[0, i]
+            yi = pos[1, i]
+            zi = pos[2, i] if THREE else 0.0
+            ui = vel[0, i]
+            vi = vel[1, i]
+            wi = vel[2, i] if THREE else 0.0
+            rhoi = rho[i]
+            ci = csound[i]
+            pa = prho2[i]
+            p_rho = press[i] / rhoi
+            zvert = pos[DIM - 1, i]
+            for kk in range(nnb[i]):  # the Verlet list: pairs within support + skin
+                j = nbr[i, kk]
+                kj = kind[j]
+                if not is_fluid and kj != FLUID:
+                    continue  # wall-wall pairs do nothing
+                rx = xi - pos[0, j]
+                ry = yi - pos[1, j]
+                rz = (zi - pos[2, j]) if THREE else 0.0
+                r2 = rx * rx + ry * ry + rz * rz
+                if r2 >= SUP2:
+                    continue
+                vx = ui - vel[0, j]
+                vy = vi - vel[1, j]
+                vz = (wi - vel[2, j]) if THREE else 0.0
+                if kj != FLUID:  # fluid i next to a wall particle j: crossing check, then the force
+                    nxj = normal[0, j]
+                    nyj = normal[1, j]
+                    nzj = normal[2, j] if THREE else 0.0
+                    psi = rx * nxj + ry * nyj + rz * nzj  # crossed: in the band behind the wall ...
+                    if depth[j] - CROSS_BAND < psi < depth[j]:
+                        tx = rx - psi * nxj
+                        ty = ry - psi * nyj
+                        tz = rz - psi * nzj
+                        if tx * tx + ty * ty + tz * tz < 0.25 * spacing[j] * spacing[j]:  # ... near its normal
+                            flag = j + 1
+                    if not FLUID_LIKE:
+                        fx, fy, fz = wall_force(rx, ry, rz, nxj, nyj, nzj, spacing[j], vx, vy, vz, zvert,
+                                                p_rho, ci, vel[0, j], vel[1, j], vel[2, j] if THREE else 0.0)
+                        ax += fx
+                        ay += fy
+                        az += fz
+                        if TERMS_ON_WALLS:
+                            r = math.sqrt(r2)
+                            st = term_pair((dr, ax, ay, az, sx, sy, sz) + ts, i, j, kj, rx, ry, rz, r2, r,
+                                           gradf(r), vx, vy, vz, rhoi, rho[j], mass[j], P, fields)
+                            dr, ax, ay, az, sx, sy, sz = st[:7]
+                            ts = st[7:]
+                        continue
+                r = math.sqrt(r2)
+                F = gradf(r)
+                gx = F * rx
+                gy = F * ry
+                gz = F * rz if THREE else 0.0  # a literal 0 in 2D, so the z terms fold away
+                mb = mass[j]
+                dr += mb * (vx * gx + vy * gy + vz * gz)
+                if is_fluid:
+                    rhoj = rho[j]
+                    if TERMS:  # right after the built-in continuity term, as the hard-coded diffusion was
+                        st = term_pair((dr, ax, ay, az, sx, sy, sz) + ts, i, j, kj, rx, ry, rz, r2, r, F,
+                                       vx, vy, vz, rhoi, rhoj, mb, P, fields)
+                        dr, ax, ay, az, sx, sy, sz = st[:7]
+                        ts = st[7:]
+                    pt = mb * (pa + prho2[j])
+                    fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
+                                      ci, csound[j], mb, gx, gy, gz, tau)
+                    ax += fx - pt * gx
+                    ay += fy - pt * gy
+                    az += fz - pt * gz
+                    vr = vx * rx + vy * ry + vz * rz
+                    if vr < 0.0:
+                        vr = -vr
+                    # smax = max H vr / (r2 + eta2), dividing only for a new maximum
+                    if H * vr > smax * (r2 + ETA2):
+                        smax = H * vr / (r2 + ETA2)
+                    if LAGGED:  # the velocity gradient, for the stress of the next evaluation
+                        Vb = vol[j]
+                        g00 -= Vb * vx * gx
+                        g01 -= Vb * vx * gy
+                        g10 -= Vb * vy * gx
+                        g11 -= Vb * vy * gy
+                        if THREE:
+                            g02 -= Vb * vx * gz
+                            g12 -= Vb * vy * gz
+                            g20 -= Vb * vz * gx
+                            g21 -= Vb * vz * gy
+                            g22 -= Vb * vz * gz
+        if is_fluid:
+            fx = ax + GX
+            fy = ay + GY
+            fz = (az + GZ) if THREE else az
+            if FINISH:  # the terms' per-particle finish
+                st = term_finish((dr, fx, fy, fz, sx, sy, sz) + ts, i, P, fields)
+                dr, fx, fy, fz, sx, sy, sz = st[:7]
+            acc[0, i] = fx
+            acc[1, i] = fy
+            if THREE:
+                acc[2, i] = fz
+            if POSITION:
+                xsph[0, i] = sx
+                xsph[1, i] = sy
+                if THREE:
+                    xsph[2, i] = sz
+        else:
+            for d in range(DIM):
+                acc[d, i] = 0.0
+                if POSITION:
+                    xsph[d, i] = 0.0
+        drho[i] = dr if (is_fluid or FLUID_LIKE) else 0.0
+        sig[i] = smax
+        flags[i] = flag
+        if LAGGED:
+            vgrad[0, i] = g00
+            vgrad[1, i] = g01
+            vgrad[2, i] = g10
+            vgrad[3, i] = g11
+            if THREE:
+                vgrad[4, i] = g02
+                vgrad[5, i] = g12
+                vgrad[6, i] = g20
+                vgrad[7, i] = g21
+                vgrad[8, i] = g22
+
+    return particle_rates
+
+
+# ---- the other loops ----------------------------------------------------------------------------------
+def _make_eos(parallel, ctx: BuildContext):
+    pressure, sound = tait(ctx)
+
+    @parallel
+    def eos(rho, press, csound):
+        for i in prange(rho.shape[0]):
+            press[i] = pressure(rho[i])
             csound[i] = sound(rho[i])
-        # ---- (SPS, not lagged) velocity gradient -> sub-particle stress of the current state ------
-        if SPS and not LAGGED:
-            for i in prange(n):
-                if kind[i] != FLUID:
-                    for c in range(tau.shape[0]):
-                        tau[c, i] = 0.0
-                    continue
-                xi = pos[0, i]
-                yi = pos[1, i]
-                zi = pos[2, i] if THREE else 0.0
-                ui = vel[0, i]
-                vi = vel[1, i]
-                wi = vel[2, i] if THREE else 0.0
-                g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
-                for kk in range(nnb[i]):  # the Verlet list: pairs within support + skin
-                    j = nbr[i, kk]
-                    if kind[j] != FLUID and not FLUID_LIKE:
-                        continue
-                    rx = xi - pos[0, j]
-                    ry = yi - pos[1, j]
-                    rz = (zi - pos[2, j]) if THREE else 0.0
-                    r2 = rx * rx + ry * ry + rz * rz
-                    if r2 >= SUP2:
-                        continue
-                    F = gradf(math.sqrt(r2)) * vol[j]
-                    du = vel[0, j] - ui
-                    dv = vel[1, j] - vi
-                    g00 += du * F * rx
-                    g01 += du * F * ry
-                    g10 += dv * F * rx
-                    g11 += dv * F * ry
-                    if THREE:
-                        dw = vel[2, j] - wi
-                        g02 += du * F * rz
-                        g12 += dv * F * rz
-                        g20 += dw * F * rx
-                        g21 += dw * F * ry
-                        g22 += dw * F * rz
-                store_stress(tau, i, g00, g01, g02, g10, g11, g12, g20, g21, g22, rho[i])
-        # ---- main pass: continuity, momentum, XSPH, time-step data, wall crossings ---------------
-        for i in prange(n):
-            ki = kind[i]
-            is_fluid = ki == FLUID
-            ax = 0.0
-            ay = 0.0
-            az = 0.0
-            dr = 0.0
-            sx = 0.0
-            sy = 0.0
-            sz = 0.0
-            smax = 0.0
-            flag = 0
-            g00 = g01 = g02 = g10 = g11 = g12 = g20 = g21 = g22 = 0.0
-            if is_fluid or FLUID_LIKE:
-                xi = pos[0, i]
-                yi = pos[1, i]
-                zi = pos[2, i] if THREE else 0.0
-                ui = vel[0, i]
-                vi = vel[1, i]
-                wi = vel[2, i] if THREE else 0.0
-                rhoi = rho[i]
-                ci = csound[i]
-                pa = prho2[i]
-                p_rho = press[i] / rhoi
-                zvert = pos[DIM - 1, i]
-                for kk in range(nnb[i]):  # the Verlet list: pairs within support + skin
-                    j = nbr[i, kk]
-                    kj = kind[j]
-                    if not is_fluid and kj != FLUID:
-                        continue  # wall-wall pairs do nothing
-                    rx = xi - pos[0, j]
-                    ry = yi - pos[1, j]
-                    rz = (zi - pos[2, j]) if THREE else 0.0
-                    r2 = rx * rx + ry * ry + rz * rz
-                    if r2 >= SUP2:
-                        continue
-                    vx = ui - vel[0, j]
-                    vy = vi - vel[1, j]
-                    vz = (wi - vel[2, j]) if THREE else 0.0
-                    if kj != FLUID:
-                        # fluid i next to a wall particle j: crossing check, then the force
-                        nxj = normal[0, j]
-                        nyj = normal[1, j]
-                        nzj = normal[2, j] if THREE else 0.0
-                        psi = rx * nxj + ry * nyj + rz * nzj
-                        if depth[j] - CROSS_BAND < psi < depth[j]:
-                            tx = rx - psi * nxj
-                            ty = ry - psi * nyj
-                            tz = rz - psi * nzj
-                            if tx * tx + ty * ty + tz * tz < 0.25 * spacing[j] * spacing[j]:
-                                flag = j + 1
-                        if not FLUID_LIKE:
-                            fx, fy, fz = wall_force(rx, ry, rz, nxj, nyj, nzj, spacing[j],
-                                                    vx, vy, vz, zvert, p_rho, ci, vel[0, j], vel[1, j],
-                                                    vel[2, j] if THREE else 0.0)
-                            ax += fx
-                            ay += fy
-                            az += fz
-                            continue
-                    r = math.sqrt(r2)
-                    F = gradf(r)
-                    gx = F * rx
-                    gy = F * ry
-                    gz = F * rz if THREE else 0.0  # a literal 0 in 2D, so the z terms fold away
-                    mb = mass[j]
-                    dr += mb * (vx * gx + vy * gy + vz * gz)
-                    if is_fluid:
-                        rhoj = rho[j]
-                        if DDT and kj == FLUID:
-                            # delta-SPH density diffusion, hydrostatic part removed (Fourtakas 2019)
-                            rv = rz if THREE else ry
-                            dr += DDT_C * vol[j] * (rhoi - rhoj + HYD * rv) * F * r2 / (r2 + ETA2)
-                        pt = mb * (pa + prho2[j])
-                        fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
-                                          ci, csound[j], mb, gx, gy, gz, tau)
-                        ax += fx - pt * gx
-                        ay += fy - pt * gy
-                        az += fz - pt * gz
-                        vr = vx * rx + vy * ry + vz * rz
-                        if vr < 0.0:
-                            vr = -vr
-                        # smax = max H vr / (r2 + eta2), dividing only for a new maximum
-                        if H * vr > smax * (r2 + ETA2):
-                            smax = H * vr / (r2 + ETA2)
-                        if XSPH and kj == FLUID:
-                            fw = mb * w(r) / (0.5 * (rhoi + rhoj))
-                            sx -= fw * vx
-                            sy -= fw * vy
-                            sz -= fw * vz
-                        if SPS and LAGGED:
-                            Vb = vol[j]
-                            g00 -= Vb * vx * gx
-                            g01 -= Vb * vx * gy
-                            g10 -= Vb * vy * gx
-                            g11 -= Vb * vy * gy
-                            if THREE:
-                                g02 -= Vb * vx * gz
-                                g12 -= Vb * vy * gz
-                                g20 -= Vb * vz * gx
-                                g21 -= Vb * vz * gy
-                                g22 -= Vb * vz * gz
-            if is_fluid:
-                acc[0, i] = ax + GX
-                acc[1, i] = ay + GY
-                if THREE:
-                    acc[2, i] = az + GZ
-                if XSPH:
-                    xsph[0, i] = EPS * sx
-                    xsph[1, i] = EPS * sy
-                    if THREE:
-                        xsph[2, i] = EPS * sz
-            else:
-                for d in range(DIM):
-                    acc[d, i] = 0.0
-                    if XSPH:
-                        xsph[d, i] = 0.0
-            drho[i] = dr if (is_fluid or FLUID_LIKE) else 0.0
-            sig[i] = smax
-            flags[i] = flag
-            if SPS and LAGGED:
-                vgrad[0, i] = g00
-                vgrad[1, i] = g01
-                vgrad[2, i] = g10
-                vgrad[3, i] = g11
-                if THREE:
-                    vgrad[4, i] = g02
-                    vgrad[5, i] = g12
-                    vgrad[6, i] = g20
-                    vgrad[7, i] = g21
-                    vgrad[8, i] = g22
-        # ---- (SPS, lagged) the stress of this state, used by the next evaluation ------------------
-        if SPS and LAGGED:
-            for i in prange(n):
-                if kind[i] != FLUID:
-                    for c in range(tau.shape[0]):
-                        tau[c, i] = 0.0
-                    continue
-                if THREE:
-                    store_stress(tau, i, vgrad[0, i], vgrad[1, i], vgrad[4, i], vgrad[2, i], vgrad[3, i],
-                                 vgrad[5, i], vgrad[6, i], vgrad[7, i], vgrad[8, i], rho[i])
-                else:
-                    store_stress(tau, i, vgrad[0, i], vgrad[1, i], 0.0, vgrad[2, i], vgrad[3, i], 0.0,
-                                 0.0, 0.0, 0.0, rho[i])
+
+    return eos
+
+
+def _make_shepard(parallel, parts: _Parts, ctx: BuildContext):
+    THREE = ctx.dim == 3
+    SUP2, FLUID_LIKE = parts.sup2, parts.fluid_like
+    w = parts.w
 
     @parallel
     def shepard(pos, rho, mass, kind, nbr, nnb, out):
@@ -430,6 +597,12 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
         for i in prange(n):
             rho[i] = out[i]
 
+    return shepard
+
+
+def _make_dt_limits(parallel, ctx: BuildContext):
+    DIM, H = ctx.dim, ctx.h
+
     @parallel
     def dt_limits(acc, sig, csound, kind):
         amax = 0.0
@@ -443,5 +616,4 @@ def _compose(kernel, viscosity, boundary, ctx: BuildContext, eps: float, delta: 
                 cv = min(cv, H / (csound[i] + sig[i]))
         return math.sqrt(amax), cv
 
-    return Physics(rates=rates, eos=eos, dt_limits=dt_limits, shepard=shepard, n_stress=n_stress,
-                   n_vgrad=DIM * DIM if LAGGED else 0, ctx=ctx)
+    return dt_limits

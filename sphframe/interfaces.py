@@ -1,11 +1,11 @@
-"""The plugin families of sphframe: six for the physics and the run, one for the metrics of sweeps.
+"""The plugin families of sphframe: seven for the physics and the run, one for the metrics of sweeps.
 
 A plugin is a class deriving from one of the abstract interfaces below.  It names itself with
 ``type_name`` (unique inside its family), carries a pydantic ``Config`` model whose ``type`` field is
 ``Literal[type_name]`` (so experiments choose it with ``type: <name>``), and contributes numba-compiled
 pieces that the engine composes into one specialised loop.  Plugins are *not* called per particle
 or per pair from Python: their ``build*`` methods run once, at set-up, and return ``@njit`` functions
-whose constants are frozen from the configuration.
+whose constants are frozen from the configuration.  docs/plugins.md is the plugin author's guide.
 
 Contracts of the compiled pieces (all arguments float64 unless said; 2D code passes z components = 0):
 
@@ -13,6 +13,8 @@ Contracts of the compiled pieces (all arguments float64 unless said; 2D code pas
 * Viscosity: ``pair(a, b, rx, ry, rz, vx, vy, vz, r2, rho_a, rho_b, c_a, c_b, m_b, gx, gy, gz, tau)``
   returns the acceleration (ax, ay, az) of particle a due to b, where r = r_a - r_b, v = v_a - v_b,
   (gx, gy, gz) = grad_a W_ab and ``tau`` is the (n_stress, N) stress array filled by ``stress``.
+  a is a fluid particle; b is a fluid particle or, with walls that are ``fluid_like``, a wall or
+  paddle particle (b's velocity is then the wall's: 0, or the paddle's).
   ``stress(grad, rho) -> tuple`` (only when ``needs_velocity_gradient``) turns the velocity gradient
   (dim*dim entries, row-major d v_i / d x_j) into the stress components stored in ``tau``.
 * Boundary: ``wall_force(rx, ry, rz, nx, ny, nz, spacing, vx, vy, vz, z_a, p_over_rho_a, c_a, uw, vw, ww)``
@@ -22,6 +24,9 @@ Contracts of the compiled pieces (all arguments float64 unless said; 2D code pas
   v = v_a - v_wall; only used when ``fluid_like`` is False.
 * Wavemaker: ``kinematics(t, x0, y0, z0) -> (x, y, z, u, v, w, nx, ny, nz)``: position, velocity
   and wall normal at time t of the paddle particle whose rest position is (x0, y0, z0).
+* Term: pair contributions to named rates of a fluid particle a (``continuity``, ``momentum``,
+  ``position``), an optional per-particle ``finish``, an optional pre-pass, and per-particle fields
+  it owns; see :class:`Term` and :class:`TermFunctions`.
 * Integrator and Probe: plain Python objects that orchestrate compiled calls; see their docstrings.
 * Metric: a plain Python function of a finished run file (no compiled piece): ``compute(run)``
   returns one number for the results table of a sweep (see :class:`Metric`).
@@ -29,7 +34,9 @@ Contracts of the compiled pieces (all arguments float64 unless said; 2D code pas
 from __future__ import annotations
 
 import abc
-from typing import TYPE_CHECKING, Any, ClassVar
+from collections import namedtuple
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, ClassVar
 
 import numpy as np
 from pydantic import ConfigDict, Field
@@ -199,7 +206,9 @@ class Integrator(Plugin):
 
     ``setup(sim)`` allocates the buffers it needs once; ``step(sim) -> dt`` advances ``sim.state`` by
     one step from ``sim.time`` and returns the step used.  It calls the compiled pieces the
-    simulation offers: ``sim.compute_rates()``, ``sim.move_walls(t)`` and its own update kernels.
+    simulation offers: ``sim.compute_rates()`` (fills ``sim.rates``: ``acc``, ``drho``, and ``xsph``,
+    the sum of the ``position`` terms, to be added to the advection velocity when
+    ``sim.use_xsph``), ``sim.move_paddles(t)`` and its own update kernels.
     """
 
     family = "integrator"
@@ -213,6 +222,14 @@ class Integrator(Plugin):
 
 
 # --------------------------------------------------------------------------------------------------
+class ProbeConfig(PluginConfig):
+    """Base of a probe's configuration: the name of its time series and its sampling interval."""
+
+    name: str | None = Field(None, description="name of the time series in the output (default: the type)")
+    interval: float = Field(0.01, gt=0.0, description="sampling interval (s); at least 1e-6 s "
+                            "and at most 1e7 samples over time.end")
+
+
 class Probe(Plugin):
     """Samples the state every ``interval`` seconds of simulated time and stores time series.
 
@@ -282,6 +299,108 @@ class Metric(Plugin):
         return abs(value / ref - 1.0) if ref is not None else value
 
 
+# --------------------------------------------------------------------------------------------------
+RATES = ("continuity", "momentum", "position")  #: the rates a term may contribute to
+
+PairArrays = namedtuple("PairArrays", "pos vel rho mass kind vol press csound")
+PairArrays.__doc__ = """The particle arrays a term's compiled pieces receive as ``P`` (current state,
+index [d, i] for vectors, [i] for scalars): ``pos``, ``vel`` (dim, N; m, m/s), ``rho`` (kg/m^3),
+``mass`` (kg, kg/m in 2D), ``kind`` (int8: 0 fluid, 1 wall, 2 paddle), ``vol`` = mass/rho,
+``press`` (Pa) and ``csound`` (m/s) of this evaluation."""
+
+
+@dataclass(frozen=True)
+class FieldSpec:
+    """A per-particle field a term owns: ``components`` float64 rows of ``fields`` (the array its
+    compiled pieces receive), set to ``initial`` when the particles are built, permuted with the
+    particles when memory is re-sorted and, with ``save``, written to every snapshot under ``name``
+    (an (N,) dataset for one component, (components, N) otherwise)."""
+
+    name: str
+    components: int = 1
+    initial: float = 0.0
+    save: bool = True
+
+
+@dataclass(frozen=True)
+class PrePass:
+    """A pass over the pairs before the main one, whose per-particle result (stored in the term's
+    own fields) the term's pair functions can read for either particle of a pair.
+
+    ``init``: the accumulator's initial value, a tuple of floats; ``pair(acc, i, j, rx, ry, rz, r2,
+    r, F, vx, vy, vz, P, fields) -> acc`` (the same pairs as the term's, see :class:`Term`);
+    ``store(i, acc, P, fields)`` writes particle i's result into ``fields`` (returns nothing)."""
+
+    init: tuple
+    pair: Callable
+    store: Callable
+
+
+@dataclass(frozen=True)
+class TermFunctions:
+    """What ``Term.build`` returns: ``@njit(inline="always")`` functions, constants frozen in.
+
+    Pair functions, called for fluid particle i and each neighbour j the term acts on within the
+    kernel support, with r = r_i - r_j (rx, ry, rz; r2 = |r|^2, r = |r| > 0), v = v_i - v_j (vx, vy,
+    vz), ``F`` = grad_factor(r) so that grad_i W_ij = F (rx, ry, rz), ``P`` the :class:`PairArrays`
+    and ``fields`` the (rows, N) array of term-owned fields::
+
+        continuity(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, P, fields) -> float   # drho_i/dt (kg/m^3/s)
+        momentum(  ... same ...) -> (ax, ay, az)                                    # dv_i/dt (m/s^2)
+        position(  ... same ...) -> (ux, uy, uz)                                    # velocity (m/s)
+
+    Each is summed over the pairs into the particle's rate (2D: return 0.0 for z).  Without a
+    ``finish``, a term's contributions go straight into the running sums of the built-in terms.
+    With ``finish(i, drho, ax, ay, az, ux, uy, uz, P, fields) -> (drho, ax, ay, az, ux, uy, uz)``
+    the term's own sums over the pairs (0 for a rate it has no pair function for) are handed to it
+    once per fluid particle and what it returns for the rates the term declares is added to the
+    particle's rates (after gravity, for momentum); a term may contribute through ``finish`` alone
+    (a body force).  ``prepass``: see :class:`PrePass`."""
+
+    continuity: Callable | None = None
+    momentum: Callable | None = None
+    position: Callable | None = None
+    finish: Callable | None = None
+    prepass: PrePass | None = None
+
+
+@dataclass(frozen=True)
+class TermEnv:
+    """What the engine hands to ``Term.build`` besides the BuildContext: the compiled kernel
+    (``w(r)`` in 1/m^dim and ``grad_factor(r)`` in 1/m^(dim+2), h frozen in) and ``rows``, the first
+    row in ``fields`` of each field the term owns (by FieldSpec name)."""
+
+    w: Callable
+    grad_factor: Callable
+    rows: dict
+
+
+class Term(Plugin):
+    """A term of the equations: compiled pair contributions to the rates of fluid particles.
+
+    ``rates`` names the rates it contributes to (a subset of ``continuity``, ``momentum``,
+    ``position``; ``position`` is a correction of the advection velocity, as XSPH's, and the sum of
+    all position terms is ``sim.rates.xsph``).  ``pairs`` says which neighbours j it acts on:
+    ``"fluid"`` (fluid j only) or ``"all"`` (fluid, wall and paddle j; for non-fluid-like walls the
+    kernel quantities are computed for those pairs only when some term asks).  Both may be
+    properties depending on the config.  ``fields(dim)`` lists the per-particle fields it owns;
+    ``build(ctx, env)`` returns its :class:`TermFunctions`.  The engine folds the chosen terms'
+    functions into the one compiled pair loop (in the order of the experiment's ``terms`` list,
+    after the ones ``density_diffusion`` and ``xsph_epsilon`` imply); with no term, nothing of this
+    is compiled in.
+    """
+
+    family = "term"
+    rates: ClassVar[tuple[str, ...]] = ()
+    pairs: ClassVar[str] = "fluid"
+
+    def fields(self, dim: int) -> tuple[FieldSpec, ...]:
+        return ()
+
+    @abc.abstractmethod
+    def build(self, ctx: "BuildContext", env: TermEnv) -> TermFunctions: ...
+
+
 FAMILIES: dict[str, type[Plugin]] = {
     "kernel": Kernel,
     "viscosity": Viscosity,
@@ -289,5 +408,6 @@ FAMILIES: dict[str, type[Plugin]] = {
     "wavemaker": Wavemaker,
     "integrator": Integrator,
     "probe": Probe,
+    "term": Term,
     "metric": Metric,
 }

@@ -1,11 +1,13 @@
 """Particle data as a struct of arrays.
 
 Vector quantities are stored as (dim, N) arrays, so each component is contiguous.  Every array listed
-in ``ParticleArrays.PER_PARTICLE`` is permuted together when particles are re-sorted by cell.
+in ``ParticleArrays.PER_PARTICLE`` is permuted together when particles are re-sorted by cell; that
+includes ``extra``, the (rows, N) per-particle fields owned by the chosen terms (sphframe.terms;
+the simulation allocates its rows).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -30,8 +32,14 @@ class ParticleArrays:
     depth: np.ndarray  # (N,) distance of a wall particle behind the wall face (m)
     pos0: np.ndarray  # (dim, N) rest position (used by paddles)
     pid: np.ndarray  # (N,) int64 permanent particle id
+    extra: np.ndarray = field(default=None)  # (rows, N) float64: the terms' own fields (0 rows if none)
 
-    PER_PARTICLE = ("pos", "vel", "rho", "mass", "kind", "group", "normal", "spacing", "depth", "pos0", "pid")
+    PER_PARTICLE = ("pos", "vel", "rho", "mass", "kind", "group", "normal", "spacing", "depth", "pos0", "pid",
+                    "extra")
+
+    def __post_init__(self):
+        if self.extra is None:
+            self.extra = np.zeros((0, self.rho.shape[0]))
 
     @property
     def dim(self) -> int:

@@ -32,7 +32,7 @@ ENTRY_POINT_GROUP = "sphframe"
 DISABLE_ENV = "SPHFRAME_DISABLE_PLUGIN_AUTOLOAD"
 #: sphframe's own plugin modules (``sphframe_plugins.<name>``), as listed in pyproject.toml
 BUILTIN_MODULES = ("kernels", "viscosity", "boundaries", "integrators", "probes", "wavemakers", "gauges",
-                   "coastal_probes", "metrics")
+                   "coastal_probes", "metrics", "terms")
 
 hookspec = pluggy.HookspecMarker(PROJECT)
 hookimpl = pluggy.HookimplMarker(PROJECT)

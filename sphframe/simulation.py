@@ -24,7 +24,7 @@ import numba
 from numba import njit, prange
 
 from . import scene as _scene
-from .config import ExperimentError, expand_scene
+from .config import ExperimentError, expand_scene, term_configs
 from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
@@ -179,6 +179,7 @@ class Simulation:
             self.integrator = _instantiate(self.registry, "integrator", exp.integrator)
             self.wavemakers = [_instantiate(self.registry, "wavemaker", c) for c in exp.wavemakers]
             self.probes = [_instantiate(self.registry, "probe", c) for c in exp.probes]
+            self.terms = [_instantiate(self.registry, "term", c) for c in term_configs(exp, self.registry)]
         except PluginError as exc:
             raise ExperimentError(str(exc)) from None
         self.probes += list(probes) + list(self.extra_probes())
@@ -223,9 +224,10 @@ class Simulation:
         self.grid = CellGrid.cover(lo, hi, self._list_radius / REACH)
         self._check_cells(lo, hi, self.grid.n_cells)
 
-        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon,
-                                     exp.density_diffusion, exp.fast_math, registry=self.registry)
-        self.use_xsph = exp.xsph_epsilon > 0.0
+        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, self.terms,
+                                     exp.fast_math, registry=self.registry)
+        self.use_xsph = self.physics.position  # rates.xsph holds the sum of the terms' position parts
+        self._allocate_fields()
         with plugin_code(self.viscosity, "viscous_dt", self.registry):
             self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
         self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),
@@ -272,6 +274,24 @@ class Simulation:
         for probe in self.probes:
             with plugin_code(probe, "setup", self.registry):
                 probe.setup(self)
+
+    def _allocate_fields(self):
+        """The terms' per-particle fields: rows of ``state.extra``, set to their initial values."""
+        s = self.state
+        s.extra = np.zeros((sum(f.components for f in self.physics.fields), s.n))
+        for f in self.physics.fields:
+            s.extra[f.row:f.row + f.components] = f.initial
+
+    def field(self, name: str) -> np.ndarray:
+        """A term-owned per-particle field (a view into ``state.extra``): (N,) for one component,
+        (components, N) otherwise, in the current memory order (index by ``state.pid`` to follow a
+        particle)."""
+        for f in self.physics.fields:
+            if f.name == name:
+                rows = self.state.extra[f.row:f.row + f.components]
+                return rows[0] if f.components == 1 else rows
+        known = ", ".join(f.name for f in self.physics.fields) or "none"
+        raise KeyError(f"no term owns a field {name!r}; fields: {known}")
 
     def _check_probes(self):
         names = [p.name for p in self.probes]
@@ -360,7 +380,7 @@ class Simulation:
         s, r = self.state, self.rates
         self.physics.rates(s.pos, s.vel, s.rho, s.mass, s.kind, s.normal, s.spacing, s.depth, r.press,
                            r.csound, r.prho2, r.vol, r.tau, r.vgrad, self._nbr, self._nnb, r.acc, r.drho, r.xsph,
-                           r.sig, r.flags)
+                           r.sig, r.flags, s.extra)
         self.evaluations += 1
 
     def filter_density(self):
@@ -456,8 +476,12 @@ class Simulation:
         pos = s.pos[:, inv]
         if self.lost:
             pos[:, s.kind[inv] == LOST] = np.nan  # removed particles (see the `lost` table)
-        return {"pos": pos, "vel": s.vel[:, inv], "rho": s.rho[inv],
-                "pressure": self.pressure()[inv]}
+        out = {"pos": pos, "vel": s.vel[:, inv], "rho": s.rho[inv], "pressure": self.pressure()[inv]}
+        for f in self.physics.fields:  # the terms' own fields
+            if f.save:
+                rows = s.extra[f.row:f.row + f.components, inv]
+                out[f.name] = rows[0] if f.components == 1 else rows
+        return out
 
     def _header(self, writer):
         s = self.state

@@ -42,10 +42,11 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from .config import ExperimentError, apply_override, format_errors, read_file, validate
+from .config import ExperimentError, apply_override, format_errors, read_file, term_configs, validate
 
 #: modules whose source decides what a run computes (with the plugins it uses): part of the run key
-_RUN_MODULES = ("context", "engine", "flume", "interfaces", "neighbours", "particles", "scene", "simulation")
+_RUN_MODULES = ("context", "engine", "flume", "interfaces", "neighbours", "particles", "scene", "simulation",
+                "terms")
 
 
 class SweepSpec(BaseModel):
@@ -191,9 +192,10 @@ def _file_digest(paths) -> str:
     return digest.hexdigest()
 
 
-def _plugins_used(exp) -> list[tuple[str, Any]]:
+def _plugins_used(exp, registry=None) -> list[tuple[str, Any]]:
     used = [(f, getattr(exp, f)) for f in ("kernel", "viscosity", "boundary", "integrator")]
     used += [("wavemaker", c) for c in exp.wavemakers] + [("probe", c) for c in exp.probes]
+    used += [("term", c) for c in term_configs(exp, registry)]
     return used
 
 
@@ -211,7 +213,7 @@ def run_key(exp, registry) -> str:
     data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
     versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
     files = [Path(__file__).with_name(f"{m}.py") for m in _RUN_MODULES]
-    for family, cfg in _plugins_used(exp):
+    for family, cfg in _plugins_used(exp, registry):
         info = registry.plugins[family][cfg.type]
         versions[f"{family}:{cfg.type}"] = info.source
         module = sys.modules.get(info.cls.__module__)

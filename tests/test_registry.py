@@ -211,6 +211,17 @@ def test_a_clash_drops_only_the_clashing_name():
     assert not any("beta_only" in p or "alpha_only" in p for p in reg.problems)
 
 
+def test_builtins_register_before_third_parties():
+    """Precedence: sphframe's own modules first (even those an old install does not list as entry
+    points: the built-in terms), then third-party entry points in name order."""
+    reg = build_registry()
+    assert reg.plugins["term"]["xsph"].source.startswith("sphframe ")
+    assert reg.plugins["term"]["density_diffusion"].source.startswith("sphframe ")
+    for family in reg.plugins.values():  # dict order is registration order: built-ins come first
+        sources = [info.source.startswith("sphframe ") for info in family.values()]
+        assert sources == sorted(sources, reverse=True)
+
+
 def test_an_invalid_class_in_a_module_is_skipped_alone():
     import pluggy
 
