@@ -1,6 +1,7 @@
 """Equation terms (the ``term`` plugin family): the built-in density diffusion and XSPH are terms and
-equal, bit for bit, the formulas the pair loop used to hard-code; term-owned fields are allocated,
-permuted with the particles, written to snapshots; contract violations name the term."""
+equal, bit for bit, the formulas the pair loop used to hard-code; a third-party term (the demo
+package's body force) changes a run exactly as the same force added by hand; term-owned fields are
+allocated, permuted with the particles, written to snapshots; contract violations name the term."""
 from __future__ import annotations
 
 import math
@@ -108,6 +109,54 @@ def test_no_term_leaves_the_position_correction_out():
     sim = Simulation(load_experiment(DAM, TINY))
     assert sim.terms == [] and not sim.use_xsph and not sim.physics.position
     assert sim.state.extra.shape == (0, sim.state.n)
+
+
+# ---- a third-party term ----------------------------------------------------------------------------
+class _HandForce(Simulation):
+    """The same uniform force written by hand: added to the fluid's acceleration after the rates."""
+
+    force = (0.0, 0.0)
+
+    def compute_rates(self):
+        super().compute_rates()
+        fluid = self.state.kind == FLUID
+        self.rates.acc[:, fluid] += np.asarray(self.force)[:, None]
+
+
+def _final_snapshot(sim, path):
+    sim.run()
+    *_, (t, last) = read_snapshots(path)
+    return t, last
+
+
+def test_demo_body_force_term_equals_the_force_added_by_hand_bitwise(tmp_path, registry):
+    assert registry.plugins["term"]["body_force"].source.startswith("sphframe-demo-plugin")
+    force = (0.75, -0.5)
+    runs = {}
+    for name, overrides, cls in (
+            ("term", [f"terms=[{{type: body_force, acceleration: [{force[0]}, {force[1]}]}}]"], Simulation),
+            ("hand", [], _HandForce), ("none", [], Simulation)):
+        path = tmp_path / f"{name}.h5"
+        exp = load_experiment(DAM, TINY + overrides + [f"output.path={path}"])
+        sim = cls(exp)
+        if cls is _HandForce:
+            sim.force = force
+        runs[name] = _final_snapshot(sim, path)
+    (t1, a), (t2, b), (_, c) = runs["term"], runs["hand"], runs["none"]
+    assert t1 == t2
+    for key in ("pos", "vel", "rho", "pressure"):
+        assert np.array_equal(a[key], b[key]), key
+    fluid = a["kind"] == FLUID
+    assert not np.array_equal(a["vel"], c["vel"])  # the force acts ...
+    dv = (a["vel"][0, fluid] - c["vel"][0, fluid]).mean()
+    assert 0.3 * force[0] * t1 < dv < 1.5 * force[0] * t1  # ... about a t on the horizontal velocity
+
+
+def test_a_bad_body_force_is_reported_with_the_plugin_and_its_distribution():
+    exp = load_experiment(DAM, TINY + ["terms=[{type: body_force, acceleration: [1, 2, 3]}]"])
+    with pytest.raises(PluginBuildError, match=r"term plugin 'body_force' from sphframe-demo-plugin .*: build "
+                       r"failed: ValueError: acceleration has 3 components; the run is 2D"):
+        Simulation(exp)
 
 
 # ---- term-owned fields -----------------------------------------------------------------------------
