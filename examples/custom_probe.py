@@ -2,8 +2,9 @@
 
     python examples/custom_probe.py            # runs the dam break for 0.1 s and prints the track
 
-Subclass :class:`sphframe.Probe`, give it a config model (or reuse PluginConfig), and pass an instance
-to :class:`sphframe.Simulation`.  ``sample`` runs every ``interval`` seconds of simulated time, not
+Subclass :class:`sphframe.Probe`, give it a config model (inheriting :class:`sphframe.ProbeConfig`
+gives it ``name`` and ``interval``), and pass an instance to :class:`sphframe.Simulation`
+(docs/plugins.md says what ``sim`` offers).  ``sample`` runs every ``interval`` seconds of simulated time, not
 every step, so plain numpy is fine here; put heavy per-particle work in an ``@njit`` function.
 """
 from __future__ import annotations
@@ -12,15 +13,12 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
 
 import sphframe
 
 
-class CentreOfMassConfig(sphframe.PluginConfig):
+class CentreOfMassConfig(sphframe.ProbeConfig):  # name (default the type) and interval (s)
     type: Literal["centre_of_mass"] = "centre_of_mass"
-    name: str = Field("centre_of_mass", description="name of the time series")
-    interval: float = Field(0.01, gt=0, description="sampling interval (s)")
 
 
 class CentreOfMass(sphframe.Probe):

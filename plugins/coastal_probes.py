@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
-from sphframe.interfaces import PluginConfig, Probe
+from sphframe.interfaces import Probe, ProbeConfig
 from sphframe.registry import hookimpl
 
 FLUID = 0
@@ -27,10 +27,7 @@ WALL = 1
 PADDLE = 2
 
 
-class _ProbeConfig(PluginConfig):
-    name: str | None = Field(None, description="name of the time series in the output (default: the type)")
-    interval: float = Field(0.01, gt=0.0, description="sampling interval (s); at least 1e-6 s "
-                            "and at most 1e7 samples over time.end")
+_ProbeConfig = ProbeConfig  # the public base (name, interval): sphframe.interfaces.ProbeConfig
 
 
 # ==================================================================================================

@@ -7,16 +7,13 @@ import numpy as np
 from numba import njit, prange
 from pydantic import Field
 
-from sphframe.interfaces import PluginConfig, Probe
+from sphframe.interfaces import ProbeConfig, Probe
 from sphframe.registry import hookimpl
 
 FLUID = 0
 
 
-class _ProbeConfig(PluginConfig):
-    name: str | None = Field(None, description="name of the time series in the output (default: the type)")
-    interval: float = Field(0.01, gt=0.0, description="sampling interval (s); at least 1e-6 s "
-                            "and at most 1e7 samples over time.end")
+_ProbeConfig = ProbeConfig  # the public base is sphframe.interfaces.ProbeConfig (old name kept)
 
 
 @njit(parallel=True, cache=True)

@@ -40,7 +40,10 @@ from sphframe.interfaces import PluginConfig, Wavemaker
 from sphframe.registry import hookimpl
 
 
-class _PaddleConfig(PluginConfig):
+class PaddleConfig(PluginConfig):
+    """Base of the paddles' configuration (public: a third-party paddle inherits it with its
+    ``type`` field, and its plugin class inherits :class:`Paddle`)."""
+
     x: float = Field(0.0, description="horizontal position of the paddle face at rest (m); the water is "
                      "on its +x side")
     depth: float | None = Field(None, gt=0.0, description="still-water depth at the paddle (m); the "
@@ -114,8 +117,10 @@ class PaddleDesign:
     ursell: float  # H L^2 / h^3 (-)
 
 
-class _Paddle(Wavemaker):
-    """Common design logic; subclasses give the transfer function and the compiled motion."""
+class Paddle(Wavemaker):
+    """Common design logic of a vertical paddle; subclasses give the transfer function
+    ``_transfer(kh, depth)`` and the compiled motion ``build(ctx)`` (public base for third-party
+    paddles; ``design(ctx)`` returns the :class:`PaddleDesign`)."""
 
     @abc.abstractmethod
     def _transfer(self, kh: float, depth: float) -> float:
@@ -181,6 +186,10 @@ class _Paddle(Wavemaker):
         return out
 
 
+_PaddleConfig = PaddleConfig  # old private names, kept
+_Paddle = Paddle
+
+
 def _ramp(t_ramp: float):
     """Compiled half-cosine ramp r(t) and its derivative (t from the start of the motion)."""
     if t_ramp <= 0.0:
@@ -205,11 +214,11 @@ def _ramp(t_ramp: float):
 
 
 # --------------------------------------------------------------------------------------------------
-class PistonConfig(_PaddleConfig):
+class PistonConfig(PaddleConfig):
     type: Literal["piston"] = "piston"
 
 
-class Piston(_Paddle):
+class Piston(Paddle):
     """Piston wavemaker: the whole face translates, X(t) = r(t)[A sin wt + a2 sin 2wt] (Madsen a2 optional)."""
 
     type_name = "piston"
@@ -236,13 +245,13 @@ class Piston(_Paddle):
 
 
 # --------------------------------------------------------------------------------------------------
-class FlapConfig(_PaddleConfig):
+class FlapConfig(PaddleConfig):
     type: Literal["flap"] = "flap"
     hinge_below_bed: float = Field(0.0, ge=0.0, description="depth of the hinge below the bed (m): 0 = "
                                    "hinged at the bed; large = nearly a piston (the SPHysics piston-flap)")
 
 
-class Flap(_Paddle):
+class Flap(Paddle):
     """Flap wavemaker rotating about a hinge at or below the bed; the normals rotate with the face."""
 
     type_name = "flap"
@@ -289,11 +298,11 @@ class Flap(_Paddle):
 
 
 # --------------------------------------------------------------------------------------------------
-class FlexibleConfig(_PaddleConfig):
+class FlexibleConfig(PaddleConfig):
     type: Literal["flexible"] = "flexible"
 
 
-class Flexible(_Paddle):
+class Flexible(Paddle):
     """The paper's flexible paddle: each particle follows the linear orbital-velocity profile cosh k(z+h)."""
 
     type_name = "flexible"

@@ -304,3 +304,35 @@ def test_a_plugin_build_error_is_one_line_naming_plugin_and_distribution(tmp_pat
     assert debug.returncode == 2
     assert "Traceback" in debug.stderr and "faulty_physics.py" in debug.stderr
     assert debug.stderr.strip().splitlines()[-1] == lines[0]
+
+
+def test_kernel_check_helper_accepts_good_kernels_and_catches_bad_ones():
+    from sphframe.testing import check_kernel
+    from sphframe_plugins.kernels import CubicSpline, Quadratic, WendlandC2
+
+    for cls in (Quadratic, CubicSpline, WendlandC2):
+        report = check_kernel(cls)
+        assert set(report) == {2, 3}
+    lucy = build_registry().get("kernel", "lucy")
+    check_kernel(lucy)
+
+    class WrongSigma(Quadratic):
+        def sigma(self, dim):
+            return 1.01 * super().sigma(dim)
+
+    with pytest.raises(AssertionError, match="integrates to 1.01"):
+        check_kernel(WrongSigma)
+
+    class WrongSlope(Quadratic):
+        def shape_functions(self):
+            f, df = super().shape_functions()
+            from numba import njit
+
+            @njit(inline="always")
+            def df2(q):
+                return 1.1 * df(q)
+
+            return f, df2
+
+    with pytest.raises(AssertionError, match="grad_factor"):
+        check_kernel(WrongSlope, dims=(2,))
