@@ -1,7 +1,10 @@
 # 2D dam break in the geometry of Koshizuka & Oka (1996): a water column L = 0.146 m wide and
 # 2L high at the left end of a tank 4L long.  The paper's physics (quadratic kernel, laminar + SPS,
-# repulsive walls, predictor-corrector, XSPH off).  Compare the surge front with the data:
-#   sphframe run examples/dam_break_2d.yaml && python examples/validate_dam_break.py dam_break_2d.h5
+# repulsive walls, predictor-corrector, XSPH off).  Run it, or have the validation script run it and
+# compare the surge front with the data (Koshizuka & Oka 1996, Martin & Moyce 1952; it writes
+# docs/figures/dam_break_front.png and validation/results/dam_break_front.csv):
+#   sphframe run examples/dam_break_2d.yaml
+#   python validation/dam_break.py --resolutions 40 --configs paper
 name: dam_break_2d
 dx: 0.00365            # m  (L/dx = 40)
 sound_speed_coefficient: 20   # c0 = 20 sqrt(g * 0.292 m) = 33.9 m/s

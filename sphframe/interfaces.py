@@ -327,9 +327,10 @@ class PrePass:
     """A pass over the pairs before the main one, whose per-particle result (stored in the term's
     own fields) the term's pair functions can read for either particle of a pair.
 
-    ``init``: the accumulator's initial value, a tuple of floats; ``pair(acc, i, j, rx, ry, rz, r2,
-    r, F, vx, vy, vz, P, fields) -> acc`` (the same pairs as the term's, see :class:`Term`);
-    ``store(i, acc, P, fields)`` writes particle i's result into ``fields`` (returns nothing)."""
+    ``init``: the accumulator's initial value, a flat tuple of floats; ``pair(acc, i, j, rx, ry, rz,
+    r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields) -> acc`` (the same pairs as the term's, see
+    :class:`Term`); ``store(i, acc, P, fields)`` writes particle i's result into column i of
+    ``fields`` (returns nothing)."""
 
     init: tuple
     pair: Callable
@@ -342,15 +343,18 @@ class TermFunctions:
 
     Pair functions, called for fluid particle i and each neighbour j the term acts on within the
     kernel support, with r = r_i - r_j (rx, ry, rz; r2 = |r|^2, r = |r| > 0), v = v_i - v_j (vx, vy,
-    vz), ``F`` = grad_factor(r) so that grad_i W_ij = F (rx, ry, rz), ``P`` the :class:`PairArrays`
-    and ``fields`` the (rows, N) array of term-owned fields::
+    vz), ``F`` = grad_factor(r) so that grad_i W_ij = F (rx, ry, rz), the densities rho_i, rho_j
+    (kg/m^3) and j's mass m_j, ``P`` the :class:`PairArrays` and ``fields`` the (rows, N) array of
+    term-owned fields::
 
-        continuity(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, P, fields) -> float   # drho_i/dt (kg/m^3/s)
-        momentum(  ... same ...) -> (ax, ay, az)                                    # dv_i/dt (m/s^2)
-        position(  ... same ...) -> (ux, uy, uz)                                    # velocity (m/s)
+        continuity(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields) -> float
+        momentum(  ... the same ...) -> (ax, ay, az)
+        position(  ... the same ...) -> (ux, uy, uz)
 
-    Each is summed over the pairs into the particle's rate (2D: return 0.0 for z).  Without a
-    ``finish``, a term's contributions go straight into the running sums of the built-in terms.
+    in kg/m^3/s (drho_i/dt), m/s^2 (dv_i/dt) and m/s (a velocity added to the advection velocity).
+    Each is summed over the pairs into the particle's rate (2D: return 0.0 for z; return flat tuples
+    of floats).  Without a ``finish``, a term's contributions go straight into the particle's
+    running sums, right after the pair's built-in continuity term.
     With ``finish(i, drho, ax, ay, az, ux, uy, uz, P, fields) -> (drho, ax, ay, az, ux, uy, uz)``
     the term's own sums over the pairs (0 for a rate it has no pair function for) are handed to it
     once per fluid particle and what it returns for the rates the term declares is added to the

@@ -4,8 +4,8 @@
                               status ('running' | 'completed' | 'failed'), message, steps, time,
                               wall_time, dim, dx, h, c0, rho0
 /particles             datasets: pid, kind, mass (static, in pid order)
-/snapshots/<NNNNNN>    attrs: time (s), step; datasets pos (dim, N), vel (dim, N), rho, pressure
-                       (particles in pid order)
+/snapshots/<NNNNNN>    attrs: time (s), step; datasets pos (dim, N), vel (dim, N), rho, pressure,
+                       and the terms' saved fields by name (particles in pid order)
 /probes/<name>         dataset (n_samples, 1 + n_columns): time then the columns;
                        attrs columns, units (JSON lists), type, config (JSON)
 /meta/<key>            attrs: derived quantities reported by plugins (e.g. wavemaker strokes)
