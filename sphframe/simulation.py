@@ -27,7 +27,7 @@ import numba
 from numba import njit, prange
 
 from . import scene as _scene
-from .config import ExperimentError, expand_scene
+from .config import ExperimentError, expand_scene, term_configs
 from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
@@ -36,7 +36,7 @@ from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbou
 from .checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
 from .output import DiskFull, OutputError, OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, LOST
-from .registry import PluginError, get_registry
+from .registry import PluginError, get_registry, plugin_code
 
 
 class SimulationError(RuntimeError):
@@ -154,7 +154,8 @@ def output_path_of(exp, output_path=None) -> Path:
 
 def _instantiate(registry, family, config):
     cls = registry.get(family, config.type)
-    return cls(config)
+    with plugin_code(cls, "__init__", registry):
+        return cls(config)
 
 
 def _scene_levels(exp):
@@ -205,6 +206,7 @@ class Simulation:
             self.integrator = _instantiate(self.registry, "integrator", exp.integrator)
             self.wavemakers = [_instantiate(self.registry, "wavemaker", c) for c in exp.wavemakers]
             self.probes = [_instantiate(self.registry, "probe", c) for c in exp.probes]
+            self.terms = [_instantiate(self.registry, "term", c) for c in term_configs(exp, self.registry)]
         except PluginError as exc:
             raise ExperimentError(str(exc)) from None
         self.probes += list(probes) + list(self.extra_probes())
@@ -227,7 +229,10 @@ class Simulation:
         # cells as large as the Verlet list's radius, so that the 3x3 stencil holds every listed pair
         self._list_radius = self.ctx.support * (1.0 + exp.neighbour_skin)
         # size guards from the geometry alone, before anything large is allocated
-        paddle_lines = [np.asarray(wm.rest_polyline(self.ctx), float) for wm in self.wavemakers]
+        paddle_lines = []
+        for wm in self.wavemakers:
+            with plugin_code(wm, "rest_polyline", self.registry):
+                paddle_lines.append(np.asarray(wm.rest_polyline(self.ctx), float))
         _scene.check_size(exp, self.boundary, paddle_lines)
         if exp.domain is None:
             self._check_cells(*_scene.scene_box(exp, paddle_lines, self.ctx.support))
@@ -250,10 +255,12 @@ class Simulation:
         self.grid = CellGrid.cover(lo, hi, self._list_radius / REACH)
         self._check_cells(lo, hi, self.grid.n_cells)
 
-        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, exp.xsph_epsilon,
-                                     exp.density_diffusion, exp.fast_math)
-        self.use_xsph = exp.xsph_epsilon > 0.0
-        self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
+        self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, self.terms,
+                                     exp.fast_math, registry=self.registry)
+        self.use_xsph = self.physics.position  # rates.xsph holds the sum of the terms' position parts
+        self._allocate_fields()
+        with plugin_code(self.viscosity, "viscous_dt", self.registry):
+            self.viscous_dt = self.viscosity.viscous_dt(self.ctx)
         self.rates = Rates(acc=np.zeros((dim, n)), drho=np.zeros(n), xsph=np.zeros((dim, n)),
                            sig=np.zeros(n), flags=np.zeros(n, np.int64), press=np.zeros(n),
                            csound=np.zeros(n), tau=np.zeros((self.physics.n_stress, n)),
@@ -279,7 +286,10 @@ class Simulation:
         self._sorted_at = -(10**9)
         self._lower3 = self.grid.lower
         self._inv_cell = 1.0 / self.grid.cell
-        self._movers = [_make_mover(wm.build(self.ctx), k + 1, dim) for k, wm in enumerate(self.wavemakers)]
+        self._movers = []
+        for k, wm in enumerate(self.wavemakers):
+            with plugin_code(wm, "build", self.registry):
+                self._movers.append(_make_mover(wm.build(self.ctx), k + 1, dim))
         self.time = 0.0
         self.step_count = 0
         self.dt = 0.0
@@ -289,10 +299,30 @@ class Simulation:
         self._max_lost = int(exp.stability.max_lost_fraction * self.state.count(FLUID))
         self._output_path = output_path
         self._overwrite = overwrite
-        self.integrator.setup(self)
+        with plugin_code(self.integrator, "setup", self.registry):
+            self.integrator.setup(self)
         self.move_paddles(0.0)
         for probe in self.probes:
-            probe.setup(self)
+            with plugin_code(probe, "setup", self.registry):
+                probe.setup(self)
+
+    def _allocate_fields(self):
+        """The terms' per-particle fields: rows of ``state.extra``, set to their initial values."""
+        s = self.state
+        s.extra = np.zeros((sum(f.components for f in self.physics.fields), s.n))
+        for f in self.physics.fields:
+            s.extra[f.row:f.row + f.components] = f.initial
+
+    def field(self, name: str) -> np.ndarray:
+        """A term-owned per-particle field (a view into ``state.extra``): (N,) for one component,
+        (components, N) otherwise, in the current memory order (index by ``state.pid`` to follow a
+        particle)."""
+        for f in self.physics.fields:
+            if f.name == name:
+                rows = self.state.extra[f.row:f.row + f.components]
+                return rows[0] if f.components == 1 else rows
+        known = ", ".join(f.name for f in self.physics.fields) or "none"
+        raise KeyError(f"no term owns a field {name!r}; fields: {known}")
 
     def _check_probes(self):
         names = [p.name for p in self.probes]
@@ -383,7 +413,7 @@ class Simulation:
         s, r = self.state, self.rates
         self.physics.rates(s.pos, s.vel, s.rho, s.mass, s.kind, s.normal, s.spacing, s.depth, r.press,
                            r.csound, r.prho2, r.vol, r.tau, r.vgrad, self._nbr, self._nnb, r.acc, r.drho, r.xsph,
-                           r.sig, r.flags)
+                           r.sig, r.flags, s.extra)
         self.evaluations += 1
 
     def filter_density(self):
@@ -470,8 +500,12 @@ class Simulation:
         pos = s.pos[:, inv]
         if self.lost:
             pos[:, s.kind[inv] == LOST] = np.nan  # removed particles (see the `lost` table)
-        return {"pos": pos, "vel": s.vel[:, inv], "rho": s.rho[inv],
-                "pressure": self.pressure()[inv]}
+        out = {"pos": pos, "vel": s.vel[:, inv], "rho": s.rho[inv], "pressure": self.pressure()[inv]}
+        for f in self.physics.fields:  # the terms' own fields
+            if f.save:
+                rows = s.extra[f.row:f.row + f.components, inv]
+                out[f.name] = rows[0] if f.components == 1 else rows
+        return out
 
     def _header(self, writer):
         s = self.state
@@ -484,7 +518,9 @@ class Simulation:
         writer.write_header(self.exp.model_dump_json(), versions(self.registry), attrs,
                             {"pid": s.pid[inv], "kind": s.kind[inv], "mass": s.mass[inv]})
         for k, wm in enumerate(self.wavemakers):
-            writer.write_meta(f"wavemaker_{k}", wm.summary(self.ctx))
+            with plugin_code(wm, "summary", self.registry):
+                summary = wm.summary(self.ctx)
+            writer.write_meta(f"wavemaker_{k}", summary)
 
     # ---- the run loop ------------------------------------------------------------------------------
     def run(self, progress=None, progress_every: float = 2.0, write: bool = True,
