@@ -140,21 +140,24 @@ def _cached_njit(key: str, **options):
 
 
 def build_physics(kernel, viscosity, boundary, ctx: BuildContext, terms=(), fast_math: bool = False,
-                  registry=None) -> Physics:
+                  registry=None, parallel: bool = True) -> Physics:
     """The compiled loops for this plugin combination (``terms``: Term plugins, in order), built once
     per (types, configs, constants).  ``fast_math`` compiles the pair loop with LLVM's fast-math flags
     (FMA contraction, reassociation, no NaN/inf/signed-zero semantics): faster, but not
-    bit-identical to the strict default.  An exception from plugin code becomes a PluginBuildError
-    naming the plugin (``registry`` says which distribution it came from)."""
+    bit-identical to the strict default.  ``parallel=False`` compiles the same loops serially (each
+    ``prange`` a plain loop): for runs on one thread, where numba's parallel lowering only costs
+    compile time (about half of it) and the results are bit-identical (tests/test_threads.py).  An
+    exception from plugin code becomes a PluginBuildError naming the plugin (``registry`` says which
+    distribution it came from)."""
     terms = tuple(terms)
     key = (_key(kernel), _key(viscosity), _key(boundary), tuple(_key(t) for t in terms), ctx,
-           bool(fast_math))
+           bool(fast_math), bool(parallel))
     physics = _CACHE.get(key)
     if physics is None:
         sources = [_source_digest(p) for p in (kernel, viscosity, boundary, *terms)]
         disk_key = hashlib.sha256(repr((key, sources, _core_digest())).encode()).hexdigest()
         physics = _CACHE[key] = _compose(kernel, viscosity, boundary, terms, ctx, bool(fast_math),
-                                          disk_key, registry)
+                                          disk_key, registry, bool(parallel))
     return physics
 
 
@@ -203,10 +206,10 @@ def _no_stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):
 
 
 def _compose(kernel, viscosity, boundary, terms, ctx: BuildContext, fast_math: bool, disk_key: str,
-             registry) -> Physics:
+             registry, threaded: bool = True) -> Physics:
     parts = _build_parts(kernel, viscosity, boundary, terms, ctx, registry)
-    parallel = _cached_njit(disk_key, parallel=True)
-    loops = _cached_njit(disk_key, parallel=True, fastmath=True) if fast_math else parallel
+    parallel = _cached_njit(disk_key, parallel=threaded)
+    loops = _cached_njit(disk_key, parallel=threaded, fastmath=True) if fast_math else parallel
     return Physics(rates=_make_rates(loops, parts, ctx), eos=_make_eos(parallel, ctx),
                    dt_limits=_make_dt_limits(parallel, ctx), shepard=_make_shepard(parallel, parts, ctx),
                    n_stress=parts.n_stress, n_vgrad=ctx.dim * ctx.dim if parts.lagged else 0, ctx=ctx,

@@ -255,8 +255,10 @@ class Simulation:
         self.grid = CellGrid.cover(lo, hi, self._list_radius / REACH)
         self._check_cells(lo, hi, self.grid.n_cells)
 
+        # on one thread the loops are compiled serially: bit-identical, half the compile time
         self.physics = build_physics(self.kernel, self.viscosity, self.boundary, self.ctx, self.terms,
-                                     exp.fast_math, registry=self.registry)
+                                     exp.fast_math, registry=self.registry,
+                                     parallel=numba.get_num_threads() > 1)
         self.use_xsph = self.physics.position  # rates.xsph holds the sum of the terms' position parts
         self._allocate_fields()
         with plugin_code(self.viscosity, "viscous_dt", self.registry):

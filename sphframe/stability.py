@@ -64,30 +64,44 @@ def envelope(rows, axes: list[str], accept: set[str]) -> list[dict]:
     return out
 
 
+def _panels(rows, axes: list[str]) -> list[tuple[str, list]]:
+    """The rows grouped by the values of the axes beyond the second (one map panel each)."""
+    groups: dict = {}
+    for r in rows:
+        groups.setdefault(tuple(r[a] for a in axes[2:]), []).append(r)
+    return [(", ".join(f"{a}={v}" for a, v in zip(axes[2:], key)), sel) for key, sel in groups.items()]
+
+
 def map_chart(path: Path, rows, axes: list[str], method: str):
-    """The first axis against the second (or against nothing), colour = outcome, area = wall time."""
+    """The first axis against the second (or against nothing), colour = outcome, area = wall time;
+    one panel per value of the further axes."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     sel = [r for r in rows if r["method"] == method]
-    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    panels = _panels(sel, axes)
+    fig, axs = plt.subplots(1, len(panels), figsize=(4.2 * len(panels) + 1.8, 4.2), squeeze=False)
     walls = [float(r["wall_s"]) for r in sel if is_finite_number(r.get("wall_s"))] or [1.0]
-    for outcome in list(SEVERITY) + ["invalid", "error"]:
-        pts = [r for r in sel if r["outcome"] == outcome]
-        if not pts:
-            continue
-        xs = [float(r[axes[0]]) for r in pts]
-        ys = [float(r[axes[1]]) if len(axes) > 1 else 0.0 for r in pts]
-        area = [30 + 300 * (float(r["wall_s"]) / max(walls) if is_finite_number(r.get("wall_s")) else 0.1) for r in pts]
-        ax.scatter(xs, ys, s=area, c=COLOURS[outcome], label=outcome, edgecolors="k", linewidths=0.5)
-    ax.set_xlabel(axes[0])
-    ax.set_ylabel(axes[1] if len(axes) > 1 else "")
-    ax.set_title(f"{method or 'base'}: outcome (colour), wall time (area, largest {max(walls):.0f} s)", fontsize=9)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    fig.tight_layout()
+    for ax, (title, pts_all) in zip(axs[0], panels):
+        for outcome in list(SEVERITY) + ["invalid", "error"]:
+            pts = [r for r in pts_all if r["outcome"] == outcome]
+            if not pts:
+                continue
+            xs = [float(r[axes[0]]) for r in pts]
+            ys = [float(r[axes[1]]) if len(axes) > 1 else 0.0 for r in pts]
+            area = [30 + 300 * (float(r["wall_s"]) / max(walls) if is_finite_number(r.get("wall_s")) else 0.1)
+                    for r in pts]
+            ax.scatter(xs, ys, s=area, c=COLOURS[outcome], label=outcome, edgecolors="k", linewidths=0.5)
+        ax.set_xlabel(axes[0])
+        ax.set_ylabel(axes[1] if len(axes) > 1 else "")
+        ax.set_title(title, fontsize=9)
+        ax.grid(alpha=0.3)
+    handles = {h.get_label(): h for ax in axs[0] for h in ax.collections}
+    fig.legend(list(handles.values()), list(handles), fontsize=7, loc="center right")
+    fig.suptitle(f"{method or 'base'}: outcome (colour), wall time (area, largest {max(walls):.0f} s)", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1 - 1.6 / fig.get_figwidth(), 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

@@ -237,7 +237,7 @@ def run_point(experiment: dict, path: str, threads: int) -> dict:
     import numba
 
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    from .checkpoint import ResumeError, check_resume, checkpoint_path
+    from .checkpoint import checkpoint_path
     from .simulation import Simulation, SimulationError
     from .xdmf import write_xdmf, xdmf_path
 
@@ -245,13 +245,13 @@ def run_point(experiment: dict, path: str, threads: int) -> dict:
     partial = final.with_name(final.stem + ".partial.h5")
     try:
         exp = validate(experiment, f"run {final.stem}")
+    except ExperimentError as exc:
+        return {"status": "invalid", "message": str(exc)}
+    resume = _resumable(exp, partial)
+    try:
         sim = Simulation(exp, output_path=partial, overwrite=True)
     except ExperimentError as exc:
         return {"status": "invalid", "message": str(exc)}
-    try:
-        resume = checkpoint_path(partial).exists() and bool(check_resume(exp, partial))
-    except ResumeError:
-        resume = False  # another run's leftovers: start over
     try:
         sim.run(resume=resume)
     except SimulationError:
@@ -263,6 +263,44 @@ def run_point(experiment: dict, path: str, threads: int) -> dict:
     xdmf_path(partial).unlink(missing_ok=True)
     write_xdmf(final)
     return {"status": "done", "message": ""}
+
+
+def _resumable(exp, partial: Path) -> bool:
+    """Whether the run of ``partial`` (this point's own scratch file) continues from its checkpoint.
+    A checkpoint written by an overwrite of ``partial`` (an attempt that found a stale partial file:
+    it wrote ``partial.tmp-<pid>``) carries that file: it is moved into place first.  When nothing can
+    be resumed, every scratch file of the point goes, so that the fresh attempt writes ``partial``
+    itself and its own checkpoints stay resumable after the next kill."""
+    import h5py
+
+    from .checkpoint import ResumeError, check_resume, checkpoint_path
+
+    ckpt = checkpoint_path(partial)
+    leftovers = sorted(partial.parent.glob(partial.name + ".tmp-*"))
+    if ckpt.exists():
+        try:
+            with h5py.File(ckpt, "r") as c:
+                owner = Path(str(c.attrs.get("file", "")))
+            if owner in leftovers:
+                with h5py.File(owner, "r"):
+                    pass  # readable and not locked by a live writer
+                os.replace(owner, partial)
+        except OSError:
+            pass  # unreadable or held by a live run: not ours to move
+        try:
+            return bool(check_resume(exp, partial))
+        except ResumeError:
+            pass  # another run's leftovers: start over
+    if partial.exists():
+        try:
+            with h5py.File(partial, "r"):
+                pass
+        except OSError as exc:
+            if "lock" in str(exc).lower():
+                return False  # a live run writes it (a duplicate attempt): leave its files alone
+    for stale in (partial, ckpt, *partial.parent.glob(partial.name + ".tmp-*")):
+        stale.unlink(missing_ok=True)
+    return False
 
 
 # ---- the results table ---------------------------------------------------------------------------

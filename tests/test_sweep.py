@@ -244,6 +244,55 @@ def test_run_point_resumes_a_partial_run_from_its_checkpoint(tmp_path):
     assert sorted(p.name for p in (tmp_path / "c").iterdir()) == ["k.h5", "k.xdmf"]
 
 
+def test_run_point_cut_twice_still_resumes(tmp_path, monkeypatch):
+    """An attempt that finds a stale partial file (cut before its first checkpoint) starts over in
+    the partial file itself, so that its checkpoints resume after the next cut; the checkpoint of a
+    killed attempt that wrote beside a stale partial file (partial.tmp-<pid>) is resumed too."""
+    import h5py
+
+    from sphframe.checkpoint import checkpoint_path
+    from sphframe.config import validate
+    from sphframe.simulation import Simulation
+    from sphframe.sweep import run_point
+    from sphframe.xdmf import xdmf_path
+
+    data = prepare_one(TINY + ["checkpoint={interval: 0.01}"])
+    assert run_point(data, str(tmp_path / "a" / "k.h5"), 1)["status"] == "done"
+
+    def cut_at(t):
+        def on_step(self):
+            if self.time >= t:
+                raise RuntimeError("worker killed")
+        return on_step
+
+    for case in ("b", "c"):
+        (tmp_path / case).mkdir()
+        partial = tmp_path / case / "k.partial.h5"
+        with monkeypatch.context() as m:
+            m.setattr(Simulation, "on_step", cut_at(0.005))  # before the first checkpoint
+            with pytest.raises(RuntimeError):
+                Simulation(validate(data), output_path=partial).run()
+            assert partial.exists() and not checkpoint_path(partial).exists()
+            m.setattr(Simulation, "on_step", cut_at(0.015))
+            if case == "b":  # the second attempt, cut after a checkpoint, through run_point
+                assert run_point(data, str(tmp_path / case / "k.h5"), 1)["status"] == "error"
+                assert not list((tmp_path / case).glob("*.tmp-*"))
+            else:  # what a SIGKILLed overwrite of the stale file leaves: partial.tmp-<pid> + its checkpoint
+                tmp = partial.with_name(partial.name + ".tmp-4242")
+                with pytest.raises(RuntimeError):
+                    Simulation(validate(data), output_path=tmp).run()
+                checkpoint_path(tmp).replace(checkpoint_path(partial))
+                xdmf_path(tmp).unlink()  # (an overwrite writes its XDMF file once in place)
+                with h5py.File(checkpoint_path(partial), "r+") as c:
+                    assert c.attrs["file"] == str(tmp)
+        assert checkpoint_path(partial).exists()
+        assert run_point(data, str(tmp_path / case / "k.h5"), 1)["status"] == "done"
+        assert sorted(p.name for p in (tmp_path / case).iterdir()) == ["k.h5", "k.xdmf"]
+        with h5py.File(tmp_path / "a" / "k.h5") as a, h5py.File(tmp_path / case / "k.h5") as b:
+            assert b.attrs["resumes"] == 1 and b.attrs["status"] == "completed"
+            assert np.array_equal(a["snapshots/000001/pos"][...], b["snapshots/000001/pos"][...])
+
+
 def prepare_one(sets):
     """The validated experiment (as JSON) of the dam break with ``sets``, as a sweep hands it to a worker."""
     from sphframe.config import load_experiment
