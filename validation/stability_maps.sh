@@ -7,14 +7,14 @@
 # and dbc_artificial (dynamic walls with artificial viscosity).  Accepted outcomes: stable, noisy.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-OUT=validation/results/stability
+OUT=${OUT:-validation/results/stability}
 WORKERS=${WORKERS:-2}
 METHODS=(--method paper --method recommended --method dbc_artificial)
 INTEGRATORS=integrator.type=predictor_corrector,symplectic
 
 map() {  # map SCENE EXPERIMENT CFLS C0S [--set ...]
   local scene=$1 exp=$2 cfls=$3 c0s=$4; shift 4
-  sphframe stability "$exp" "$@" --axis integrator.cfl="$cfls" --axis sound_speed_coefficient="$c0s" \
+  python -m sphframe.cli stability "$exp" "$@" --axis integrator.cfl="$cfls" --axis sound_speed_coefficient="$c0s" \
     --axis "$INTEGRATORS" "${METHODS[@]}" --accept stable,noisy --workers "$WORKERS" --quiet \
     --out "$OUT/$scene" | tee "$OUT/$scene.log"
 }
@@ -29,7 +29,7 @@ for s in "${scenes[@]}"; do
     dam_break_wall) map $s validation/stability/dam_break_wall.yaml 0.2,0.5,1.0 10,20 ;;
     # 3. the rotating square patch: negative pressure, tensile instability (no gravity: c0 is given
     #    directly, so the c0 axis is sound_speed in m/s there)
-    rotating_patch) sphframe stability validation/stability/rotating_patch.yaml --axis integrator.cfl=0.2,0.5,1.0 \
+    rotating_patch) python -m sphframe.cli stability validation/stability/rotating_patch.yaml --axis integrator.cfl=0.2,0.5,1.0 \
         --axis sound_speed=5,10,20 --axis "$INTEGRATORS" "${METHODS[@]}" --accept stable,noisy \
         --workers "$WORKERS" --quiet --out "$OUT/$s" | tee "$OUT/$s.log" ;;
     # 4. Saville's 1:3 seawall (configuration 1) at dx = 0.25 m (H/dx = 4), 25 s: two overtopping waves
