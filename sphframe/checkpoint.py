@@ -5,7 +5,8 @@ the last one, so a kill at any moment leaves the previous checkpoint or the new 
 
 /            attrs: format, run_id (the run file's), experiment (JSON), file (the file the run
              wrote), n_snapshots and probe_rows (JSON: what the run file held at the checkpoint),
-             scalars (JSON: time, step_count, dt, evaluations, the lost table, the probe, snapshot
+             scalars (JSON: time, step_count, dt, evaluations, the lost and warnings tables, the
+             energy reference of the early warnings, the probe, snapshot
              and checkpoint schedules, the Verlet list's bookkeeping, wall time so far)
 /state/      every per-particle array, in memory order (the order of the sums in the pair loop)
 /rates/      every rates array (the lagged SPS stress ``tau`` is read before it is recomputed)
@@ -32,7 +33,8 @@ FORMAT = 1
 #: simulation attributes a checkpoint holds besides the particle and rates arrays
 SIM_ARRAYS = ("_nbr", "_nnb", "_pos_ref")
 SIM_SCALARS = ("time", "step_count", "dt", "evaluations", "lost", "list_builds", "_list_valid", "_sorted_at",
-               "next_probe", "next_snap", "last_snap", "next_checkpoint", "_wall_before", "_first_step_wall")
+               "next_probe", "next_snap", "last_snap", "next_checkpoint", "_wall_before", "_first_step_wall",
+               "warnings", "_energy0", "_energy_budget")
 #: experiment fields a resume may change
 IGNORED = (("output", "path"), ("output", "overwrite"), ("checkpoint",))
 
@@ -152,6 +154,7 @@ def load(sim, path) -> dict:
         for name, value in json.loads(f.attrs["scalars"]).items():
             setattr(sim, name, value)
         sim.lost = [tuple(row) for row in sim.lost]
+        sim.warnings = [tuple(row) for row in sim.warnings]
         _restore_object(sim.integrator, f["integrator"])
         saved = set(f["probes"]) if "probes" in f else set()
         names = {p.name for p in sim.probes}

@@ -32,6 +32,24 @@ def _progress_printer(stream):
     return show
 
 
+def _warning_printer():
+    """Early warnings: one line on stderr each, on a line of its own when the progress line is a
+    terminal's (rewritten in place with \\r)."""
+    def show(line):
+        sys.stderr.write(("\n" if sys.stdout.isatty() else "") + line + "\n")
+        sys.stderr.flush()
+
+    return show
+
+
+def _print_warnings(rows, stream):
+    """The run's early warnings in its final summary (the output's `warnings` table holds them)."""
+    if rows:
+        print(f"{len(rows)} early warning(s) (the output's `warnings` table; docs/stability.md):", file=stream)
+        for row in rows:
+            print(f"  {row[-1]}", file=stream)
+
+
 def _resume_command(args) -> str:
     import shlex
 
@@ -58,9 +76,10 @@ def cmd_run(args) -> int:
           f"{exp.integrator.type}; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
     try:
         result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
-                         progress_every=args.progress_every, resume=args.resume)
+                         progress_every=args.progress_every, resume=args.resume, warn=_warning_printer())
     except SimulationError as exc:
         print(f"\nrun stopped: {exc}\noutput so far kept in {sim.output_path()}", file=sys.stderr)
+        _print_warnings(sim.warnings, sys.stderr)
         return 3
     except DiskFull as exc:
         print(f"\nrun stopped: {exc}; output so far kept in {sim.output_path()} (status failed)", file=sys.stderr)
@@ -75,6 +94,7 @@ def cmd_run(args) -> int:
     print(f"\ndone: {result.steps} steps to t = {result.time:.4g} s in {result.wall_time:.1f} s wall "
           f"({s.n * result.steps / max(result.wall_time, 1e-9) / 1e6:.2f} M particle-steps/s); "
           f"output {result.output}")
+    _print_warnings(sim.warnings, sys.stdout)
     if result.lost:
         print(f"{result.lost} fluid particles removed (stability.lost_particles: remove): each is in the "
               f"output's `lost` table; `sphframe analyse` gives their volume")

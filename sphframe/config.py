@@ -140,6 +140,26 @@ class Stability(_Model):
     max_lost_fraction: float = Field(
         1.0e-3, ge=0.0, le=1.0, description="with lost_particles: remove, stop once more than this "
         "fraction of the fluid particles has been removed (-)")
+    # early warnings (sphframe/monitor.py; levels and how they were measured: docs/stability.md)
+    monitor_every: int = Field(10, ge=0, description="evaluate the early-warning monitor every this "
+                               "many steps (-); 0 = off.  Each quantity past its level prints one "
+                               "warning line, once, and is kept in the output's `warnings` table")
+    warn_density: float = Field(0.05, gt=0.0, description="warn when max |rho/rho0 - 1| over the fluid "
+                                "exceeds this (-)")
+    warn_pair_distance: float = Field(0.5, ge=0.0, description="warn when two fluid particles come "
+                                      "closer than this many dx (dx; the classifier's clump level); 0 = never")
+    warn_wall_distance: float = Field(0.25, ge=0.0, description="a fluid particle closer than this many "
+                                      "dx to a wall counts as near it (dx): to the wall line for "
+                                      "repulsive walls, to the nearest wall particle for fluid-like "
+                                      "(dynamic) walls")
+    warn_wall_count: int = Field(1, ge=1, description="warn when at least this many fluid particles are "
+                                 "near a wall (particles)")
+    warn_energy_growth: float = Field(0.3, gt=0.0, description="warn when the fluid's energy (kinetic + "
+                                      "potential + elastic) has grown by more than this fraction of its "
+                                      "initial budget, the potential energy above its lowest particle plus "
+                                      "the kinetic energy (-); not checked in scenes with wavemakers")
+    warnings_as_errors: bool = Field(False, description="stop the run at the first early warning, as a "
+                                     "failed run whose message is the warning")
 
 
 class Relaxation(_Model):

@@ -19,6 +19,10 @@ each happened, and the run's outcome, the most severe event:
 ``stable``     none of the above
 =============  =========================================================================================
 
+The run's early warnings (``stability.monitor_every``, sphframe.monitor) come with the events as
+``warnings``; they do not change the outcome (a run stopped by ``warnings_as_errors`` failed, so it
+is ``blew_up``).
+
 Snapshot measures need particle snapshots (``output.snapshots: true``); their interval sets how
 early a clump or noise is seen.  The neighbour search reuses the engine's cell list.
 """
@@ -48,6 +52,7 @@ class Classification:
     events: dict = field(default_factory=dict)  # name -> (first time s or None, detail)
     min_pair: float = math.nan  # smallest fluid pair distance over the snapshots / dx (-)
     max_noise: float = math.nan  # largest density scatter over the snapshots / rho0 (-)
+    warnings: list = field(default_factory=list)  # (quantity, time s, line) of the run's early warnings
 
     def first(self, name):
         return self.events.get(name, (None, ""))[0]
@@ -136,6 +141,16 @@ def _run_events(f, attrs) -> dict:
     return events
 
 
+def read_warnings(f) -> list[tuple]:
+    """(quantity, time s, line) of each early warning in an open run file (sphframe.monitor); a run
+    of an older sphframe, or one still running, has none."""
+    if "warnings" not in f:
+        return []
+    text = lambda v: v.decode() if isinstance(v, bytes) else str(v)  # noqa: E731
+    return [(text(q), float(row[0]), text(line)) for row, q, line in
+            zip(f["warnings"][...], f["warning_quantity"][...], f["warning_text"][...])]
+
+
 def classify(path, thresholds: Thresholds | None = None) -> Classification:
     """The events and the outcome of the run file at ``path`` (see the module docstring)."""
     from .output import open_run
@@ -144,6 +159,7 @@ def classify(path, thresholds: Thresholds | None = None) -> Classification:
     with open_run(path) as f:
         attrs = dict(f.attrs)
         events = _run_events(f, attrs)
+        warnings = read_warnings(f)
         dx, rho0 = float(attrs["dx"]), float(attrs["rho0"])
         fluid = f["particles/kind"][...] == 0
         min_pair, max_noise = math.inf, 0.0
@@ -158,4 +174,4 @@ def classify(path, thresholds: Thresholds | None = None) -> Classification:
                 events["noisy"] = (t, f"density scatter {noise:.2e} rho0")
     outcome = max(events, key=SEVERITY.index) if events else "stable"
     return Classification(outcome, events, min_pair if min_pair < math.inf else math.nan,
-                          max_noise if math.isfinite(min_pair) else math.nan)
+                          max_noise if math.isfinite(min_pair) else math.nan, warnings)

@@ -9,6 +9,9 @@
 /probes/<name>         dataset (n_samples, 1 + n_columns): time then the columns;
                        attrs columns, units (JSON lists), type, config (JSON)
 /meta/<key>            attrs: derived quantities reported by plugins (e.g. wavemaker strokes)
+/lost, /lost_reason    the fluid particles removed (stability.lost_particles: remove)
+/warnings, /warning_quantity, /warning_text
+                       the early warnings (sphframe.monitor), written when the run ends
 
 The file is flushed after every snapshot, so a run that stops (blow-up, a signal, a full disk)
 keeps all that was written.  Beside it: ``<stem>.xdmf`` (sphframe.xdmf) and, with a ``checkpoint:``
@@ -274,6 +277,20 @@ class OutputWriter:
         ds.attrs["columns"] = json.dumps(["time", "step", "pid", "x", "y", "z"])
         ds.attrs["units"] = json.dumps(["s", "-", "-", "m", "m", "m"])
         self.f.create_dataset("lost_reason", data=[r[6] for r in rows], dtype=h5py.string_dtype())
+
+    def write_warnings(self, rows):
+        """The ``warnings`` table: one row per early warning (time s, step, value, x, y, z m), the
+        quantity in ``warning_quantity`` and the printed line in ``warning_text``; empty when none was."""
+        self._room(sum(96 + len(r[7]) for r in rows), "the warnings table")
+        for name in ("warnings", "warning_quantity", "warning_text"):
+            if name in self.f:
+                del self.f[name]
+        data = np.array([(r[0], r[1], *r[3:7]) for r in rows], float).reshape(-1, 6)
+        ds = self.f.create_dataset("warnings", data=data)
+        ds.attrs["columns"] = json.dumps(["time", "step", "value", "x", "y", "z"])
+        ds.attrs["units"] = json.dumps(["s", "-", "see warning_quantity", "m", "m", "m"])
+        self.f.create_dataset("warning_quantity", data=[r[2] for r in rows], dtype=h5py.string_dtype())
+        self.f.create_dataset("warning_text", data=[r[7] for r in rows], dtype=h5py.string_dtype())
 
     def write_xdmf(self):
         """``<stem>.xdmf`` beside the file: its snapshots for ParaView (sphframe.xdmf)."""

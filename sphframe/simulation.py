@@ -9,6 +9,7 @@ One time step, as orchestrated by the integrator (Python calls a handful of comp
         (EoS, [SPS stress], the pair loop over the list)
     integrator: dt from the rates; half step; move paddles; compute_rates(); full step; move paddles
     [every check_every steps] check_state: NaN, density band, domain, wall crossings
+    [every monitor_every steps] the early-warning monitor (sphframe.monitor): read only
     probes whose sampling time has come; snapshot when its time has come
 """
 from __future__ import annotations
@@ -17,6 +18,7 @@ import contextlib
 import json
 import math
 import signal
+import sys
 import threading
 import time as _time
 from dataclasses import dataclass
@@ -32,6 +34,7 @@ from .context import BuildContext
 from .engine import build_physics
 from .interfaces import Probe
 from .limits import MAX_CELLS, check_sampling
+from .monitor import Monitor, advice, crossed_levels
 from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
 from .checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
 from .output import DiskFull, OutputError, OutputWriter, versions
@@ -79,10 +82,16 @@ class RunResult:
     particles: int = 0
     message: str = ""
     lost: int = 0  # fluid particles removed (stability.lost_particles: remove)
+    warnings: tuple = ()  # the early-warning lines the run printed (stability.monitor_every)
 
     @property
     def particle_steps_per_second(self) -> float:
         return self.particles * self.steps / self.wall_time if self.wall_time > 0 else float("nan")
+
+
+def print_warning(line: str):
+    """The default warning stream of :meth:`Simulation.run`: one line on stderr."""
+    print(line, file=sys.stderr, flush=True)
 
 
 @njit(cache=True)
@@ -297,6 +306,12 @@ class Simulation:
         self.lost: list[tuple] = []  # (time s, step, pid, x, y, z m, reason) of each removed particle
         self._park = self.lower - 10.0 * self.ctx.support  # where removed particles are kept
         self._max_lost = int(exp.stability.max_lost_fraction * self.state.count(FLUID))
+        self.monitor = Monitor(n, dim, grav, self.ctx.rho0, self.ctx.B, self.ctx.gamma, exp.dx,
+                               line_walls=not self.boundary.fluid_like)
+        # (time s, step, quantity, value, x, y, z m, line) of each early warning
+        self.warnings: list[tuple] = []
+        self._energy0 = self._energy_budget = math.nan  # J (J/m in 2D), set when a new run opens
+        self._warn = None
         self._output_path = output_path
         self._overwrite = overwrite
         with plugin_code(self.integrator, "setup", self.registry):
@@ -490,6 +505,45 @@ class Simulation:
                       f"{np.round(xyz[:s.pos.shape[0]], 5).tolist()} m, {reason} (a smaller dx, dynamic walls "
                       f"or a lower CFL keep particles in; raise max_lost_fraction to accept more loss)")
 
+    # ---- early warnings (sphframe.monitor) ------------------------------------------------------------
+    def read_monitor(self):
+        """The monitor's quantities now (a :class:`sphframe.monitor.Reading`), from the Verlet list of
+        the last evaluation."""
+        return self.monitor.read(self.state, self._nbr, self._nnb, self.exp.stability.warn_wall_distance)
+
+    def _start_monitor(self):
+        """The energy reference of a new run: its energy now and its budget (sphframe.monitor)."""
+        self._energy0 = self.read_monitor().energy
+        self._energy_budget = self.monitor.budget(self.state)
+
+    def energy_growth(self, reading) -> float:
+        """(energy now - at the start) / budget (-); NaN where it is not checked: with wavemakers
+        (their work is not known) or without a budget."""
+        if self.wavemakers or not self._energy_budget > 0.0:
+            return math.nan
+        return (reading.energy - self._energy0) / self._energy_budget
+
+    def watch(self):
+        """Evaluate the monitor; each quantity past its level (``stability.warn_*``) is reported once:
+        one line to the run's warning stream, a row of the output's ``warnings`` table and, with
+        ``stability.warnings_as_errors``, the end of the run as a failure."""
+        reading = self.read_monitor()
+        wall_kind = "line" if self.monitor.line_walls else "particle"
+        warned = {w[2] for w in self.warnings}
+        st, s = self.exp.stability, self.state
+        for quantity, value, i, what in crossed_levels(reading, st, self.energy_growth(reading), wall_kind):
+            if quantity in warned:
+                continue
+            xyz = [float(v) for v in s.pos[:, i]] + [0.0] * (3 - s.dim) if i >= 0 else [math.nan] * 3
+            where = " ".join(f"{c}={v:.4g}" for c, v in zip("xyz", xyz[:s.dim]))
+            line = (f"warning: {what} at {where} m, t={self.time:.4g} s (step {self.step_count}): "
+                    f"{advice(quantity, wall_kind)}")
+            self.warnings.append((self.time, self.step_count, quantity, float(value), *xyz, line))
+            if st.warnings_as_errors:
+                self.fail(f"early warning (stability.warnings_as_errors): {line}")
+            if self._warn is not None:
+                self._warn(line)
+
     # ---- output ------------------------------------------------------------------------------------
     def output_path(self) -> Path:
         return output_path_of(self.exp, self._output_path)
@@ -524,7 +578,7 @@ class Simulation:
 
     # ---- the run loop ------------------------------------------------------------------------------
     def run(self, progress=None, progress_every: float = 2.0, write: bool = True,
-            resume: bool = False) -> RunResult:
+            resume: bool = False, warn=print_warning) -> RunResult:
         """Integrate to ``time.end``, writing the output file (none with ``write=False``).
 
         ``resume=True`` continues the run of the existing output file from its checkpoint, bit for
@@ -532,8 +586,10 @@ class Simulation:
         (:func:`sphframe.checkpoint.check_resume`).  While run() runs in the main thread, SIGTERM
         and SIGINT stop it at the next step boundary: the file is flushed, a checkpoint written
         (with a ``checkpoint:`` section), the file marked ``interrupted`` and
-        :class:`RunInterrupted` raised; a second signal stops at once."""
+        :class:`RunInterrupted` raised; a second signal stops at once.  ``warn(line)`` receives each
+        early warning (default: printed to stderr; None: kept in the file and the result only)."""
         status, message = "failed", "the run stopped without an error message"
+        self._warn = warn
         try:
             self._open(write, resume)
             with self._signals_caught():
@@ -555,7 +611,8 @@ class Simulation:
             self._close(status, message)
         writer = self.writer
         result = RunResult(status, self.step_count, self.time, self.wall_time, writer.path if writer else None,
-                           particles=self.state.n, message=message, lost=len(self.lost))
+                           particles=self.state.n, message=message, lost=len(self.lost),
+                           warnings=tuple(w[-1] for w in self.warnings))
         if progress is not None:
             progress(self._progress_info())
         return result
@@ -588,6 +645,8 @@ class Simulation:
             self.last_snap = -math.inf
             c = exp.checkpoint
             self.next_checkpoint = self.time + (c.interval if c is not None and c.interval else 0.0)
+            if exp.stability.monitor_every:
+                self._start_monitor()
         self._session = (self.time, self.step_count)
         self._relax_tau = exp.relaxation.time_scale or max(exp.relaxation.duration, 1e-30) / 10.0
 
@@ -649,6 +708,8 @@ class Simulation:
             self.filter_density()
         if self.step_count % exp.stability.check_every == 0:
             self.check()
+        if exp.stability.monitor_every and self.step_count % exp.stability.monitor_every == 0:
+            self.watch()
         self.on_step()
 
     # ---- checkpoints and signals --------------------------------------------------------------------
@@ -719,6 +780,10 @@ class Simulation:
             w.write_lost(self.lost)
         except DiskFull as exc:
             message += f" (lost table not written: {exc})"
+        try:
+            w.write_warnings(self.warnings)
+        except DiskFull as exc:
+            message += f" (warnings table not written: {exc})"
         first = self._first_step_wall
         w.close(status, message, steps=self.step_count, time=self.time, wall_time=self.wall_time,
                 evaluations=self.evaluations, n_lost=len(self.lost), first_step_wall=first if first == first else 0.0)

@@ -8,7 +8,8 @@ whose run is acceptable (``stable`` by default; ``--accept stable,noisy`` to tol
 
 * the sweep (``runs/``, ``results.csv``: cached and resumable like every sweep);
 * ``stability.csv``: one row per run: method, the axis values, the outcome, the first time of each
-  event (s), the smallest pair distance (dx), the density noise (rho0), wall time, particles;
+  event (s), the smallest pair distance (dx), the density noise (rho0), the early warnings
+  (quantity@time s), wall time, particles;
 * ``envelope.csv``: per method and value of the other axes, the largest acceptable value of the
   first axis (empty when none is);
 * ``stability_<method>.png``: the first axis against the second, colour = outcome, marker area =
@@ -41,7 +42,8 @@ def stability_rows(result, axes: list[str], thresholds: Thresholds) -> list[dict
             c = classify(path, thresholds)
             row.update(outcome=c.outcome, min_pair_dx=c.min_pair, density_noise=c.max_noise,
                        **{f"t_{name}": c.first(name) for name in SEVERITY[1:]},
-                       detail="; ".join(f"{k}: {v[1]}" for k, v in c.events.items()))
+                       detail="; ".join(f"{k}: {v[1]}" for k, v in c.events.items()),
+                       warnings=" ".join(f"{q}@{t:.4g}" for q, t, _ in c.warnings))
         row.update(wall_s=r.get("wall_s"), particles=r.get("particles"))
         rows.append(row)
     return rows
