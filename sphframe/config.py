@@ -148,13 +148,13 @@ class Stability(_Model):
                                 "exceeds this (-)")
     warn_pair_distance: float = Field(0.5, ge=0.0, description="warn when two fluid particles come "
                                       "closer than this many dx (dx; the classifier's clump level); 0 = never")
-    warn_wall_distance: float = Field(0.25, ge=0.0, description="a fluid particle closer than this many "
+    warn_wall_distance: float = Field(0.1, ge=0.0, description="a fluid particle closer than this many "
                                       "dx to a wall counts as near it (dx): to the wall line for "
                                       "repulsive walls, to the nearest wall particle for fluid-like "
                                       "(dynamic) walls")
     warn_wall_count: int = Field(1, ge=1, description="warn when at least this many fluid particles are "
                                  "near a wall (particles)")
-    warn_energy_growth: float = Field(0.3, gt=0.0, description="warn when the fluid's energy (kinetic + "
+    warn_energy_growth: float = Field(0.2, gt=0.0, description="warn when the fluid's energy (kinetic + "
                                       "potential + elastic) has grown by more than this fraction of its "
                                       "initial budget, the potential energy above its lowest particle plus "
                                       "the kinetic energy (-); not checked in scenes with wavemakers")

@@ -175,14 +175,14 @@ class Monitor:
 #: what to change, per quantity, from the measurements in docs/stability.md ("Early warnings")
 ADVICE = {
     "density": "lower integrator.cfl (the dam break at CFL 1.0 left the density band; at CFL 0.2 it stayed "
-               "below 0.01)",
+               "below 0.033 over 0.4 s)",
     "pair": "boundary.type=dynamic with viscosity.type=artificial clumped less in the dam break (closest "
             "0.30-0.38 dx against 0.11-0.23 dx); no tensile correction term exists yet",
-    "wall line": "raise boundary.coefficient (a 10 times weaker repulsive wall let the dam break's fluid "
-                 "within 0.15 dx of the bed by 0.1 s; the default kept it 0.44 dx away)",
+    "wall line": "raise boundary.coefficient (with a 10 times weaker repulsive wall the dam break's fluid came "
+                 "within 0.1 dx of the bed by 0.11 s; the default kept it 0.29 dx away over 0.4 s)",
     "wall particle": "no remedy measured for fluid-like walls yet (docs/stability.md)",
-    "energy": "lower integrator.cfl (the dam break at CFL 1.0 gained 30 % of its budget 0.018 s before it "
-              "blew up; at CFL 0.2 it gained 8 % by 0.1 s)",
+    "energy": "lower integrator.cfl (the dam break at CFL 1.0 gained 20 % of its budget 0.018 s before it "
+              "blew up; at CFL 0.2 it gained at most 8 %)",
 }
 
 
