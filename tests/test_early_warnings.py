@@ -104,8 +104,8 @@ def test_the_monitor_matches_a_brute_force_computation(boundary):
     bed = np.flatnonzero((s.kind != 0) & (np.abs(s.normal[1] - 1.0) < 1e-12) & (np.abs(s.pos[0] - 0.25) < 0.15))
     bed = bed[s.pos[1, bed] == s.pos[1, bed].max()]  # the first layer
     bottom = fluid[(s.pos[1, fluid] < dx) & (np.abs(s.pos[0, fluid] - 0.25) < 0.15)][:3]
-    s.pos[0, bottom] = s.pos[0, bed[[0, 2, 4]]]  # three particles right above bed particles, close to them
-    s.pos[1, bottom] = s.pos[1, bed[0]] + np.array([0.1, 0.2, 0.29]) * dx
+    s.pos[0, bottom] = s.pos[0, bed[[0, 2, 4]]] + 0.15 * dx  # three particles close to bed particles
+    s.pos[1, bottom] = s.pos[1, bed[0]] + np.array([0.1, 0.15, 0.2]) * dx
     sim.update_neighbours()
     r = sim.read_monitor()
 
