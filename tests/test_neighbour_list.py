@@ -17,7 +17,7 @@ L = 0.146
 
 def _sim(*overrides):
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
-                          [f"dx={L / 20}", "output.snapshots=false", "probes=[]", *overrides])
+                          ["dx=0.0073", "output.snapshots=false", "probes=[]", *overrides])  # the dx of test_restart, test_threads, test_terms: one compiled loop
     return Simulation(exp)
 
 
