@@ -1,16 +1,18 @@
-"""Built-in equation terms: delta-SPH density diffusion and XSPH.
+"""Built-in equation terms: delta-SPH density diffusion, XSPH and a damping zone (sponge).
 
-Both are ordinary ``term`` plugins (sphframe.interfaces.Term), composed into the pair loop by the
+All are ordinary ``term`` plugins (sphframe.interfaces.Term), composed into the pair loop by the
 engine exactly as a third-party term would be.  The experiment fields ``density_diffusion: delta``
 and ``xsph_epsilon: e`` are shorthands for ``terms: [{type: density_diffusion, delta: ...}]`` and
-``terms: [{type: xsph, epsilon: ...}]``.
+``terms: [{type: xsph, epsilon: ...}]``.  The sponge (``{type: sponge, x_start, length, strength}``) is
+only listed under ``terms:``.
 """
 from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from numba import njit
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from sphframe.interfaces import PluginConfig, Term, TermFunctions
 from sphframe.registry import hookimpl
@@ -75,7 +77,78 @@ class XSPH(Term):
         return TermFunctions(position=position, finish=finish)
 
 
+class SpongeConfig(PluginConfig):
+    type: Literal["sponge"] = "sponge"
+    x_start: float = Field(description="where the damping zone begins (m): no damping for x below it")
+    length: float = Field(gt=0.0, description="length L of the ramp of the damping coefficient (m), "
+                          "from x_start in the damping direction; beyond it the coefficient stays at "
+                          "strength (so the fluid at the end wall is damped fully); about 1-2 wavelengths")
+    strength: float = Field(10.0, gt=0.0, description="largest damping coefficient k_max (1/s): "
+                            "dv/dt += -k(x) v; DualSPHysics' damping zone uses 10 1/s")
+    power: float = Field(2.0, ge=1.0, le=8.0, description="profile exponent p (-): k(x) = k_max s^p, "
+                         "s = (x - x_start)/L clipped to [0, 1]; 2 = quadratic (DualSPHysics'), 3 = cubic")
+    direction: Literal[1, -1] = Field(1, description="+1: the zone lies at x >= x_start (the far end of a "
+                                      "flume whose paddle is at its left); -1: at x <= x_start")
+    vertical: bool = Field(True, description="damp the vertical velocity as well as the horizontal one")
+
+    @model_validator(mode="after")
+    def _stable(self):
+        if self.strength > 1e4:
+            raise ValueError(f"strength = {self.strength:g} 1/s: above 1e4 1/s the explicit rate "
+                             f"-k v needs dt < 2/k; use at most 1e4 (DualSPHysics' default is 10)")
+        return self
+
+
+def sponge_coefficient(x, x_start, length, strength, power=2.0, direction=1):
+    """The sponge's damping coefficient k(x) (1/s) for positions x (m), as the compiled term computes it
+    (numpy; for tests and plots)."""
+    s = np.clip((np.asarray(x, float) - x_start) * direction / length, 0.0, 1.0)
+    return strength * s**power
+
+
+class Sponge(Term):
+    """A passive damping zone (sponge layer): the momentum rate of a fluid particle gains -k(x) v,
+    with k(x) = k_max s^p, s = (x - x_start)/L clipped to [0, 1] (s = (x_start - x)/L for direction
+    -1), so waves entering the zone lose their energy before they reach the end wall and come back.
+    Over one step this is v <- v (1 - dt k(x)) to first order (DualSPHysics' damping zone
+    multiplies the velocity by that factor after each step; here it is a rate of the integrator)."""
+
+    type_name = "sponge"
+    Config = SpongeConfig
+    rates = ("momentum",)  # through finish alone: no pair function
+
+    def build(self, ctx, env):
+        c = self.config
+        X0, INV_L, K, P_EXP, SIGN = float(c.x_start), 1.0 / c.length, float(c.strength), float(c.power), \
+            float(c.direction)
+        SQUARE = P_EXP == 2.0
+        VERT = bool(c.vertical)
+        THREE = ctx.dim == 3
+        VROW = 2 if THREE else 1  # the vertical component's row
+
+        @njit(inline="always")
+        def finish(i, drho, ax, ay, az, ux, uy, uz, P, fields):
+            s = (P.pos[0, i] - X0) * SIGN * INV_L
+            if s <= 0.0:
+                return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            if s > 1.0:
+                s = 1.0
+            k = K * s * s if SQUARE else K * s**P_EXP
+            fx = -k * P.vel[0, i]
+            fy = 0.0
+            fz = 0.0
+            if THREE:
+                fy = -k * P.vel[1, i]
+                if VERT:
+                    fz = -k * P.vel[VROW, i]
+            elif VERT:
+                fy = -k * P.vel[VROW, i]
+            return 0.0, fx, fy, fz, 0.0, 0.0, 0.0
+
+        return TermFunctions(finish=finish)
+
+
 @hookimpl
 def sphframe_register(registry):
-    for cls in (DensityDiffusion, XSPH):
+    for cls in (DensityDiffusion, XSPH, Sponge):
         registry.register(cls)

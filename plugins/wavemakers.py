@@ -60,6 +60,8 @@ from sphframe.interfaces import PluginConfig, Wavemaker
 from sphframe.limits import MAX_SAMPLES
 from sphframe.registry import hookimpl
 
+from .awas import STATE as AWAS_STATE, Absorber, AwasConfig, absorbing_piston_kinematics
+
 
 class PaddleConfig(PluginConfig):
     """Base of the paddles' configuration (public: a third-party paddle inherits it with its
@@ -271,15 +273,72 @@ def flap_kinematics(signal, ramp, t0, arm, y_hinge):
 
 
 # --------------------------------------------------------------------------------------------------
+_AWAS_FIELD = Field(None, description="active wave absorption (AWAS, plugins/awas.py): {enabled, gauge_offset "
+                    "(m), window (m), start_time (s), drift_periods (-)}; absent or null: none")
+
+
+class _AbsorbingPiston:
+    """Active absorption for the pistons (mixin): with ``awas`` enabled the kinematics read the run-time
+    state that :class:`sphframe_plugins.awas.Absorber` updates every step.  Subclasses give
+    ``_awas_params(ctx) -> (x, depth, period, t0, ramp_time)`` and ``_awas_target(ctx, offset)``."""
+
+    def _awas_on(self) -> bool:
+        return self.config.awas is not None and self.config.awas.enabled
+
+    def feedback_size(self, ctx):
+        return len(AWAS_STATE) if self._awas_on() else 0
+
+    def _piston(self, ctx, signal):
+        x, depth, period, t0, ramp_time = self._awas_params(ctx)
+        if not self._awas_on():
+            return piston_kinematics(signal, _ramp(ramp_time), t0)
+        self._kinematics = absorbing_piston_kinematics(signal, _ramp(ramp_time), t0)
+        return self._kinematics
+
+    def feedback_setup(self, sim, state):
+        c = self.config.awas
+        x, depth, period, t0, ramp_time = self._awas_params(sim.ctx)
+        start = c.start_time if c.start_time is not None else t0 + ramp_time
+        self._absorber = Absorber(c, sim, x, depth, period, t0, start,
+                                  lambda offset: self._awas_target(sim.ctx, offset), self._kinematics)
+
+    def feedback(self, sim, state):
+        self._absorber.update(sim, state)
+
+
 class PistonConfig(PaddleConfig):
     type: Literal["piston"] = "piston"
+    awas: AwasConfig | None = _AWAS_FIELD
+
+    @model_validator(mode="after")
+    def _awas_first_order(self):
+        if self.awas is not None and self.awas.enabled and self.second_order:
+            raise ValueError("awas: the absorption's target elevation is first order: use second_order: false "
+                             "with awas")
+        return self
 
 
-class Piston(Paddle):
+class Piston(_AbsorbingPiston, Paddle):
     """Piston wavemaker: the whole face translates, X(t) = r(t)[A sin wt + a2 sin 2wt] (Madsen a2 optional)."""
 
     type_name = "piston"
     Config = PistonConfig
+
+    def _awas_params(self, ctx):
+        d = self.design(ctx)
+        return d.x, d.depth, d.period, d.start_time, d.ramp_time
+
+    def _awas_target(self, ctx, offset):
+        """eta_t(t) = r(t) A [T cos(k x - wt) + E(x) sin wt] at x = offset (m), t (s) from the start."""
+        d = self.design(ctx)
+        k, T, E = linear.piston_near_field(d.omega, d.depth, offset, ctx.g)
+        A, om, kx = d.amplitude, d.omega, k * offset
+        ramp = _ramp(d.ramp_time)
+
+        def target(t):
+            return ramp(t)[0] * A * (T * math.cos(kx - om * t) + E * math.sin(om * t))
+
+        return target
 
     def _transfer(self, kh, depth):
         return linear.piston_transfer(kh)
@@ -298,8 +357,7 @@ class Piston(Paddle):
         return signal
 
     def build(self, ctx):
-        d = self.design(ctx)
-        return piston_kinematics(self.signal(ctx), _ramp(d.ramp_time), d.start_time)
+        return self._piston(ctx, self.signal(ctx))
 
 
 # --------------------------------------------------------------------------------------------------
@@ -716,9 +774,34 @@ class _Irregular(Wavemaker):
 
 class IrregularPistonConfig(_IrregularConfig):
     type: Literal["irregular_piston"] = "irregular_piston"
+    awas: AwasConfig | None = _AWAS_FIELD
+
+    @model_validator(mode="after")
+    def _awas_spectrum(self):
+        if self.awas is not None and self.awas.enabled and self.spectrum is None:
+            raise ValueError("awas: the absorption's target elevation is made from the spectrum's components: "
+                             "use spectrum (with hm0, tp), or remove awas with a signal_file")
+        return self
 
 
-class IrregularPiston(_Irregular):
+def spectral_target(sig: PaddleSignal, depth, g, offset) -> PaddleSignal:
+    """The linear elevation (m) at ``offset`` (m) in front of a piston moved by the spectral signal ``sig``,
+    on the signal's grid: for each component X_n = A_n sin(w_n t + phi_n),
+    eta_n = A_n [T_n cos(w_n t + phi_n - k_n x) + E_n(x) sin(w_n t + phi_n)] (linear.piston_near_field),
+    summed by one inverse FFT (with its exact time derivative), periodic like the signal."""
+    c = sig.components
+    omega = 2.0 * np.pi * c.frequencies
+    k, T, E = (np.atleast_1d(v) for v in linear.piston_near_field(omega, depth, offset, g))
+    n = sig.t.size - 1
+    spec = np.zeros(n, complex)
+    spec[c.harmonics] = c.amplitudes / T * np.exp(1j * c.phases) * (T * np.exp(-1j * k * offset) - 1j * E)
+    w = 2.0 * np.pi * np.arange(n) * c.df
+    eta = np.real(np.fft.ifft(spec)) * n
+    deta = np.real(np.fft.ifft(spec * 1j * w)) * n
+    return PaddleSignal(sig.t, np.r_[eta, eta[0]], np.r_[deta, deta[0]], True, None)
+
+
+class IrregularPiston(_AbsorbingPiston, _Irregular):
     """Piston making irregular waves: a JONSWAP/PM spectrum (random phases from a seed, first order through
     Biesel's piston transfer function) or a displacement time series (signal_file)."""
 
@@ -728,9 +811,23 @@ class IrregularPiston(_Irregular):
     def _transfer(self, kh, depth):
         return linear.piston_transfer(kh)
 
-    def build(self, ctx):
+    def _awas_params(self, ctx):
         d = self.design(ctx)
-        return piston_kinematics(self.signal(ctx), _ramp(d.ramp_time), d.start_time)
+        return d.x, d.depth, d.tp, d.start_time, d.ramp_time
+
+    def _awas_target(self, ctx, offset):
+        d = self.design(ctx)
+        sig, depth = self.paddle_signal(ctx)
+        eta = compile_signal(spectral_target(sig, depth, ctx.g, offset))
+        ramp = _ramp(d.ramp_time)
+
+        def target(t):
+            return ramp(t)[0] * eta(t)[0]
+
+        return target
+
+    def build(self, ctx):
+        return self._piston(ctx, self.signal(ctx))
 
 
 class IrregularFlapConfig(_IrregularConfig):

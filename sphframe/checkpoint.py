@@ -9,7 +9,7 @@ the last one, so a kill at any moment leaves the previous checkpoint or the new 
              and checkpoint schedules, the Verlet list's bookkeeping, wall time so far)
 /state/      every per-particle array, in memory order (the order of the sums in the pair loop)
 /rates/      every rates array (the lagged SPS stress ``tau`` is read before it is recomputed)
-/sim/        the Verlet list: _nbr, _nnb, _pos_ref
+/sim/        the Verlet list: _nbr, _nnb, _pos_ref; the paddles' run-time state _paddle_state (AWAS)
 /integrator/, /probes/<name>/
              the numpy arrays of the object's ``__dict__`` as datasets (numpy scalars as 0-d
              datasets), its int/float/bool/str/None attributes as JSON in attrs ``scalars``
@@ -30,7 +30,7 @@ from .output import DiskFull, OutputError, free_bytes
 
 FORMAT = 1
 #: simulation attributes a checkpoint holds besides the particle and rates arrays
-SIM_ARRAYS = ("_nbr", "_nnb", "_pos_ref")
+SIM_ARRAYS = ("_nbr", "_nnb", "_pos_ref", "_paddle_state")  # _paddle_state: paddles' run-time state
 SIM_SCALARS = ("time", "step_count", "dt", "evaluations", "lost", "list_builds", "_list_valid", "_sorted_at",
                "next_probe", "next_snap", "last_snap", "next_checkpoint", "_wall_before", "_first_step_wall")
 #: experiment fields a resume may change
@@ -148,7 +148,8 @@ def load(sim, path) -> dict:
         for fld in fields(sim.rates):
             getattr(sim.rates, fld.name)[...] = f["rates"][fld.name][()]
         for name in SIM_ARRAYS:
-            setattr(sim, name, np.ascontiguousarray(f["sim"][name][()]))
+            if name in f["sim"]:  # a checkpoint from before paddles had run-time state has none
+                setattr(sim, name, np.ascontiguousarray(f["sim"][name][()]))
         for name, value in json.loads(f.attrs["scalars"]).items():
             setattr(sim, name, value)
         sim.lost = [tuple(row) for row in sim.lost]

@@ -23,7 +23,8 @@ Contracts of the compiled pieces (all arguments float64 unless said; 2D code pas
   fluid), spacing ``spacing`` and velocity (uw, vw, ww) (a paddle's; 0 for fixed walls),
   v = v_a - v_wall; only used when ``fluid_like`` is False.
 * Wavemaker: ``kinematics(t, x0, y0, z0) -> (x, y, z, u, v, w, nx, ny, nz)``: position, velocity
-  and wall normal at time t of the paddle particle whose rest position is (x0, y0, z0).
+  and wall normal at time t of the paddle particle whose rest position is (x0, y0, z0); a paddle with
+  run-time state (``feedback_size`` > 0, e.g. active absorption) takes it as a fifth argument.
 * Term: pair contributions to named rates of a fluid particle a (``continuity``, ``momentum``,
   ``position``), an optional per-particle ``finish``, an optional pre-pass, and per-particle fields
   it owns; see :class:`Term` and :class:`TermFunctions`.
@@ -198,6 +199,24 @@ class Wavemaker(Plugin):
     def summary(self, ctx: "BuildContext") -> dict[str, Any]:
         """Derived quantities (stroke, wave number, ...) written to the output file's metadata."""
         return {}
+
+    # ---- optional feedback from the run into the kinematics (active absorption) ------------------
+    def feedback_size(self, ctx: "BuildContext") -> int:
+        """The number of floats of run-time state the compiled kinematics read (default 0: none).
+
+        With n > 0, ``build`` returns ``kinematics(t, x0, y0, z0, state)``, ``state`` a float64 array of
+        n entries that :meth:`feedback` updates in place once per step from Python (the paddle mover
+        passes it; numba would freeze an array captured by the closure instead).  The state is saved
+        in checkpoints."""
+        return 0
+
+    def feedback_setup(self, sim: "Simulation", state: np.ndarray) -> None:
+        """Called once with the particles at rest (t = 0), before the first step and before a resumed
+        run's checkpoint is loaded (which then overwrites ``state``)."""
+
+    def feedback(self, sim: "Simulation", state: np.ndarray) -> None:
+        """Update ``state`` from the run at a step boundary (time ``sim.time``), before the integrator's
+        step moves the paddle through it.  Per step, not per particle: heavy work in compiled calls."""
 
 
 # --------------------------------------------------------------------------------------------------

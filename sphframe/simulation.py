@@ -117,15 +117,25 @@ def damp_velocities(vel, kind, factor):
                 vel[d, i] *= factor
 
 
-def _make_mover(kinematics, group_id: int, dim: int):
+def _make_mover(kinematics, group_id: int, dim: int, with_state: bool = False):
+    """The compiled mover of one paddle; ``with_state``: its kinematics take the run-time state array
+    as a fifth argument (Wavemaker.feedback_size), else the state passed is not used."""
     THREE = dim == 3
+    if with_state:
+        @njit(inline="always")
+        def kin(t, x0, y0, z0, state):
+            return kinematics(t, x0, y0, z0, state)
+    else:
+        @njit(inline="always")
+        def kin(t, x0, y0, z0, state):
+            return kinematics(t, x0, y0, z0)
 
     @njit(parallel=True)
-    def move(t, pos, vel, pos0, normal, group):
+    def move(t, pos, vel, pos0, normal, group, state):
         for i in prange(group.shape[0]):
             if group[i] == group_id:
-                x, y, z, u, v, w, nx, ny, nz = kinematics(t, pos0[0, i], pos0[1, i],
-                                                          pos0[2, i] if THREE else 0.0)
+                x, y, z, u, v, w, nx, ny, nz = kin(t, pos0[0, i], pos0[1, i], pos0[2, i] if THREE else 0.0,
+                                                   state)
                 pos[0, i] = x
                 pos[1, i] = y
                 vel[0, i] = u
@@ -287,9 +297,16 @@ class Simulation:
         self._lower3 = self.grid.lower
         self._inv_cell = 1.0 / self.grid.cell
         self._movers = []
+        sizes = []
+        for wm in self.wavemakers:
+            with plugin_code(wm, "feedback_size", self.registry):
+                sizes.append(int(wm.feedback_size(self.ctx)))
+        # run-time state of paddles with feedback (active absorption): row k for wavemaker k
+        self._paddle_state = np.zeros((len(sizes), max(sizes, default=0)))
         for k, wm in enumerate(self.wavemakers):
             with plugin_code(wm, "build", self.registry):
-                self._movers.append(_make_mover(wm.build(self.ctx), k + 1, dim))
+                self._movers.append(_make_mover(wm.build(self.ctx), k + 1, dim, sizes[k] > 0))
+        self._feedback = [k for k, n in enumerate(sizes) if n > 0]
         self.time = 0.0
         self.step_count = 0
         self.dt = 0.0
@@ -301,6 +318,9 @@ class Simulation:
         self._overwrite = overwrite
         with plugin_code(self.integrator, "setup", self.registry):
             self.integrator.setup(self)
+        for k in self._feedback:
+            with plugin_code(self.wavemakers[k], "feedback_setup", self.registry):
+                self.wavemakers[k].feedback_setup(self, self._paddle_state[k])
         self.move_paddles(0.0)
         for probe in self.probes:
             with plugin_code(probe, "setup", self.registry):
@@ -428,8 +448,14 @@ class Simulation:
 
     def move_paddles(self, t):
         s = self.state
-        for move in self._movers:
-            move(t, s.pos, s.vel, s.pos0, s.normal, s.group)
+        for k, move in enumerate(self._movers):
+            move(t, s.pos, s.vel, s.pos0, s.normal, s.group, self._paddle_state[k])
+
+    def paddle_feedback(self):
+        """At a step boundary: the paddles with run-time state update it from the run (active
+        absorption measures the elevation in front of the face)."""
+        for k in self._feedback:
+            self.wavemakers[k].feedback(self, self._paddle_state[k])
 
     def pressure(self):
         """Pressure (Pa) of every particle at the current density."""
@@ -638,6 +664,7 @@ class Simulation:
         """One time step and what follows it: damping, Shepard filter, checks, ``on_step``."""
         exp = self.exp
         self.sort_memory_if_due()
+        self.paddle_feedback()
         self.dt = self.integrator.step(self)
         self.time += self.dt
         self.step_count += 1

@@ -33,6 +33,8 @@ __all__ = [
     "stroke_for_height",
     "madsen_second_order_amplitude",
     "linear_velocity_profile",
+    "evanescent_wavenumbers",
+    "piston_near_field",
 ]
 
 
@@ -240,3 +242,50 @@ def linear_velocity_profile(H, period, depth, z, g=G):
     omega = 2.0 * np.pi / float(_positive("period", period))
     k = wavenumber(period, h, g)
     return _out(0.5 * np.asarray(H, dtype=float) * omega * np.cosh(k * (za + h)) / np.sinh(k * h))
+
+
+def evanescent_wavenumbers(omega, depth, n_modes, g=G):
+    """The first ``n_modes`` evanescent wave numbers k_n (rad/m) of angular frequency ω (rad/s) in depth
+    h (m): the roots of ω² = -g k_n tan(k_n h) with k_n h in ((n - 1/2)π, nπ), by bisection (to
+    machine precision).  ``omega`` may be an array: the result has shape omega.shape + (n_modes,)."""
+    w = _positive("omega", omega)
+    h = float(_positive("depth", depth))
+    x = (w**2 * h / g)[..., None]  # ω² h / g
+    n = np.arange(1, int(n_modes) + 1, dtype=float)
+    lo = np.broadcast_to((n - 0.5) * np.pi, x.shape[:-1] + n.shape).copy()
+    hi = np.broadcast_to(n * np.pi, lo.shape).copy()
+    for _ in range(80):  # q tan q + x increases from -inf to x > 0 over the interval
+        mid = 0.5 * (lo + hi)
+        neg = mid * np.tan(mid) + x < 0.0
+        lo = np.where(neg, mid, lo)
+        hi = np.where(neg, hi, mid)
+    return 0.5 * (lo + hi) / h
+
+
+def piston_near_field(omega, depth, x, g=G, n_modes=None):
+    """Linear elevation near a piston wavemaker (Havelock 1929; Dean & Dalrymple 1991, ch. 6).
+
+    For the face displacement X(t) = A sin ωt the elevation at distance x (m) in front of the face is
+
+        eta(x, t) = A [T cos(kx - ωt) + E(x) sin ωt],
+
+    T = H/S = 4 sinh² kh / (sinh 2kh + 2kh) (the progressive wave, Biesel's transfer function) and
+    E(x) = Σ_n 4 sin² k_n h / (sin 2k_n h + 2 k_n h) exp(-k_n x) the evanescent modes' standing part
+    (k_n the evanescent wave numbers), which is in phase with the displacement and dies out within
+    about a depth of the paddle.  Returns (k, T, E) for ω (rad/s, scalar or array), depth h (m),
+    x >= 0 (m).  The series is summed until exp(-k_n x) < 1e-14 (at most 4000 modes; at x = 0 its
+    terms fall as n^-3)."""
+    w = _positive("omega", omega)
+    h = float(_positive("depth", depth))
+    x = float(x)
+    if not (np.isfinite(x) and x >= 0.0):
+        raise ValueError(f"x must be finite and >= 0 (m from the face), got {x!r}")
+    k = np.asarray(wavenumber(2.0 * np.pi / w, h, g))
+    kh = k * h
+    T = _piston(kh)
+    if n_modes is None:
+        n_modes = 4000 if x <= 0.0 else int(min(4000, max(8, np.ceil(32.3 * h / (np.pi * x)) + 1)))
+    kn = evanescent_wavenumbers(w, h, n_modes, g)
+    q = kn * h
+    E = np.sum(4.0 * np.sin(q) ** 2 / (np.sin(2.0 * q) + 2.0 * q) * np.exp(-kn * x), axis=-1)
+    return _out(k), _out(T), _out(E)
