@@ -15,8 +15,11 @@ step, at the step boundary, :meth:`Absorber.update` measures eta_m (one compiled
 kinematics move the face by the generated motion plus X_c(t) = X_c(t_n) + U_c (t - t_n) during the step,
 with velocity U + U_c.  As in DualSPHysics the correction starts after the paddle's ramp.  The
 correction's displacement would drift (a mean set-down or mass flux seen by the gauge integrates into
-X_c); a first-order drift correction U_c -= X_c / (drift_periods T) pulls it back to 0 (a high-pass of
-corner period 2 pi drift_periods T: 0.01 % of the gain lost at the wave period with the default 10).
+X_c).  Two filters keep the piston home: the running mean of eta_m - eta_t (exponential, time scale
+``mean_periods`` T, default 2) is taken out of the error, and a first-order drift correction
+U_c -= X_c / (drift_periods T) (default 10) pulls X_c back to 0.  Both are high-passes whose corner
+periods (2 pi x 2 T, 2 pi x 10 T) lie far above the wave period: at the wave period they cost 0.3 % and
+0.01 % of the gain (phase leads of 4.5 and 0.9 degrees).
 DualSPHysics' optional drift correction instead moves the paddle back over a fixed time once X_c passes a
 threshold; its acceleration limit is not reproduced here.
 """
@@ -34,8 +37,8 @@ from sphframe.limits import StrictModel
 from .gauges import column_thickness
 
 #: entries of a piston's run-time state (Wavemaker.feedback_size)
-STATE = ("t_update", "x_correction", "u_correction", "eta_measured", "eta_target")
-T_UPDATE, X_CORR, U_CORR, ETA_M, ETA_T = range(len(STATE))
+STATE = ("t_update", "x_correction", "u_correction", "eta_measured", "eta_target", "error_mean")
+T_UPDATE, X_CORR, U_CORR, ETA_M, ETA_T, ERR_MEAN = range(len(STATE))
 
 
 class AwasConfig(StrictModel):
@@ -49,6 +52,10 @@ class AwasConfig(StrictModel):
                                  "(m), as the gauge probe's window; default 2 dx")
     start_time: float | None = Field(None, ge=0.0, description="the correction starts at this time (s); "
                                      "default the end of the paddle's ramp (start_time + ramp)")
+    mean_periods: float | None = Field(2.0, gt=0.0, description="the running mean of eta_m - eta_t over "
+                                       "this many wave periods (-, peak periods for a spectrum; exponential, "
+                                       "updated from t = 0) is taken out of the error: a mean set-down is "
+                                       "not a wave to absorb and would drive the piston away; null: none")
     drift_periods: float | None = Field(10.0, gt=0.0, description="drift correction: the correction's "
                                         "displacement X_c relaxes to 0 with the time scale drift_periods T "
                                         "(-, wave periods; peak periods for a spectrum): U_c -= X_c / "
@@ -97,6 +104,7 @@ class Absorber:
         self.t0, self.start, self.kinematics = float(t0), float(start), kinematics
         self.target = make_target(self.offset)
         self.tau = config.drift_periods * period if config.drift_periods is not None else math.inf
+        self.tau_mean = config.mean_periods * period if config.mean_periods is not None else None
         self._bin = 0.5 * ctx.dx
         self._gap_bins = 4  # 2 dx, the gauge probe's default
         self._y0 = float(sim.lower[-1])
@@ -120,14 +128,18 @@ class Absorber:
     def update(self, sim, state):
         """The state at the step boundary t = sim.time: X_c carried on, eta measured, U_c set."""
         t = sim.time
-        state[X_CORR] += state[U_CORR] * (t - state[T_UPDATE])
+        dt = t - state[T_UPDATE]
+        state[X_CORR] += state[U_CORR] * dt
         state[T_UPDATE] = t
         face = self.kinematics(t, self.x_face, 0.0, 0.0, state)[0]
         eta_m = self.thickness(sim, face + self.offset) - self._d0
         eta_t = self.target(t - self.t0)
+        if self.tau_mean is not None:  # exponential running mean of the error (m)
+            state[ERR_MEAN] += (1.0 - math.exp(-dt / self.tau_mean)) * (eta_m - eta_t - state[ERR_MEAN])
         uc = 0.0
         if t >= self.start - 1e-12:
-            uc = float(awas_velocity(eta_m, eta_t, self.depth, self.g)) - state[X_CORR] / self.tau
+            uc = float(awas_velocity(eta_m - state[ERR_MEAN], eta_t, self.depth, self.g))
+            uc -= state[X_CORR] / self.tau
         state[U_CORR] = uc
         state[ETA_M] = eta_m
         state[ETA_T] = eta_t

@@ -274,7 +274,7 @@ def flap_kinematics(signal, ramp, t0, arm, y_hinge):
 
 # --------------------------------------------------------------------------------------------------
 _AWAS_FIELD = Field(None, description="active wave absorption (AWAS, plugins/awas.py): {enabled, gauge_offset "
-                    "(m), window (m), start_time (s), drift_periods (-)}; absent or null: none")
+                    "(m), window (m), start_time (s), mean_periods (-), drift_periods (-)}; absent or null: none")
 
 
 class _AbsorbingPiston:

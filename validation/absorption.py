@@ -112,6 +112,7 @@ def run(case, res, length, periods):
         for row in np.column_stack([g[:n], p[:n, 1:]]):
             w.writerow([f"{v:.7g}" for v in row])
     h5.unlink(missing_ok=True)
+    h5.with_suffix(".xdmf").unlink(missing_ok=True)
     print(f"{case}: h/dx = {res}, H/dx = {HEIGHT / (DEPTH / res):.2f}, {sim.state.n} particles, "
           f"{sim.step_count} steps, {wall:.0f} s wall ({numba.get_num_threads()} thread(s))")
 
