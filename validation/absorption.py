@@ -8,7 +8,8 @@
 Flume: depth h = 0.4 m, kh = 1.2 (T = 1.27 s, L = 2.09 m), regular piston waves of target H = 0.08 m
 (ramp over one period), a flat bed ``--length`` wavelengths long (default 3.5) ending in a vertical wall;
 the recommended physics for propagation (Wendland C2, h = 1.1 sqrt 2 dx, dynamic walls, delta-SPH 0.1,
-laminar + SPS, predictor-corrector CFL 0.3), dx = h / ``--res``.  The sponge runs from 2 L to the wall
+laminar + SPS, predictor-corrector CFL 0.3), dx = h / ``--res`` (default 8: H/dx = 1.6), ``--periods``
+(default 21) periods.  The sponge runs from 2 L to the wall
 (1.5 L long, k_max = 10 1/s, quadratic).  Gauges: 0.2 L (the height near the paddle) and the
 Mansard-Funke triple 0.3 / 0.4 / 0.55 L (x12 = L/10, x13 = L/4).  A user probe records the piston's
 displacement and its AWAS state.
@@ -163,18 +164,26 @@ def analyse(cases):
         mf = reflection_mansard_funke(t[steady], *eta[steady, 1:].T, positions=x, depth=DEPTH)
         p = np.array(per)
         late = p[p[:, 0] >= 10]
-        first20 = p[(p[:, 0] >= 2) & (p[:, 0] < 22)]
-        dev = np.abs(first20[:, 2] / HEIGHT - 1).max()
+        after_ramp = p[p[:, 0] >= 2]
+        dev = np.abs(after_ramp[:, 2] / HEIGHT - 1).max()
         summary.append(dict(case=case, Kr_mansard_funke=round(float(mf.kr), 4),
                             Hm0_incident_mansard_funke=round(float(mf.incident.hm0), 5),
                             H_incident_periods_2_4=round(float(p[(p[:, 0] >= 2) & (p[:, 0] < 5), 2].mean()), 5),
                             H_incident_last5=round(float(p[-5:, 2].mean()), 5),
                             H_paddle_gauge_last5=round(float(p[-5:, 1].mean()), 5),
                             Kr_harmonic_from_10T=round(float(late[:, 3].mean() / late[:, 2].mean()), 4),
-                            max_dev_incident_periods_2_21=round(float(dev), 4)))
-        print(summary[-1])
+                            max_dev_incident_from_period_2=round(float(dev), 4)))
     if not summary:
         return
+    if "sponge" in records:  # against the same paddle without a reflected wave
+        ref = records["sponge"]
+        for row in summary:
+            p = records[row["case"]]
+            n = min(len(p), len(ref))
+            ratio = p[1:n, 2] / ref[1:n, 2]
+            row["max_dev_incident_vs_sponge_from_period_2"] = round(float(np.abs(ratio - 1).max()), 4)
+    for row in summary:
+        print(row)
     for name, table in (("per_period.csv", rows), ("summary.csv", summary)):
         with open(OUT / name, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=list(table[0]))
@@ -210,9 +219,9 @@ def figure(records):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--case", choices=CASES, action="append", help="run this case (repeatable)")
-    ap.add_argument("--res", type=int, default=10, help="particles over the depth (h/dx)")
+    ap.add_argument("--res", type=int, default=8, help="particles over the depth (h/dx)")
     ap.add_argument("--length", type=float, default=3.5, help="flat length (wavelengths)")
-    ap.add_argument("--periods", type=float, default=25.0, help="simulated time (periods)")
+    ap.add_argument("--periods", type=float, default=21.0, help="simulated time (periods)")
     ap.add_argument("--analyse", action="store_true", help="tables and figure from the records")
     args = ap.parse_args()
     for case in args.case or ():
