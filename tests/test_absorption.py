@@ -25,15 +25,16 @@ DEPTH, PERIOD, HEIGHT, DX, FLAT = 0.2, 1.0, 0.04, 0.025, 3.0
 SPONGE = {"type": "sponge", "x_start": 1.5, "length": 1.0, "strength": 10.0, "power": 2.0}
 
 
-def flume(awas=None, terms=(), end=0.3, name="abs"):
+def flume(awas=None, terms=(), end=0.3, name="abs", **extra):
     wm = {"type": "piston", "x": 0.0, "period": PERIOD, "height": HEIGHT, "ramp_periods": 1}
     if awas is not None:
         wm["awas"] = awas
+    fields = dict(time={"end": end, "output_interval": end}, output={"snapshots": False})
+    fields.update(extra)
     return make_experiment(
         name=name, dx=DX, scene=[{"type": "flume", "still_water_level": DEPTH, "behind_paddle": 0.1,
                                   "segments": [{"type": "flat", "length": FLAT}]}],
-        wavemakers=[wm], terms=list(terms), time={"end": end, "output_interval": end},
-        output={"snapshots": False})
+        wavemakers=[wm], terms=list(terms), **fields)
 
 
 # ---- the sponge ------------------------------------------------------------------------------------
@@ -249,3 +250,33 @@ def test_runs_without_awas_are_bit_identical():
     b = _final_state(flume(awas={"enabled": False, "start_time": 0.0}, end=0.1))  # would act from t = 0
     for x, y in zip(a, b):
         assert np.array_equal(x, y)
+
+
+class _Crash(Exception):
+    pass
+
+
+def test_a_resumed_awas_run_is_bit_for_bit(tmp_path):
+    """The AWAS state is in the checkpoint: a run cut after its checkpoint and resumed ends where the run
+    without a cut ends (AWAS acting from t = 0, so the state matters)."""
+    def exp(out):
+        return flume(awas={"start_time": 0.0}, time={"end": 0.12, "output_interval": 0.04},
+                     output={"path": str(out), "snapshots": True}, checkpoint={"interval": 0.05})
+
+    ref = Simulation(exp(tmp_path / "ref.h5"))
+    ref.run()
+
+    class CutAt(Simulation):
+        def on_step(self):
+            if self.time >= 0.07:
+                raise _Crash
+
+    with pytest.raises(_Crash):
+        CutAt(exp(tmp_path / "cut.h5")).run()
+    sim = Simulation(exp(tmp_path / "cut.h5"))
+    assert sim.run(resume=True).status == "completed"
+    assert np.abs(ref._paddle_state[0][X_CORR]) > 0.0
+    assert np.array_equal(sim._paddle_state, ref._paddle_state)
+    a, b = np.argsort(ref.state.pid), np.argsort(sim.state.pid)
+    assert np.array_equal(ref.state.pos[:, a], sim.state.pos[:, b])
+    assert np.array_equal(ref.state.vel[:, a], sim.state.vel[:, b])
