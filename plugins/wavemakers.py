@@ -26,8 +26,9 @@ force sees the true paddle velocity.
 
 Every paddle is a compiled ``signal(t) -> (X, U)`` (the unramped displacement and velocity of the face's
 still-water-level point) inside a face geometry (:func:`piston_kinematics`, :func:`flap_kinematics`);
-a correction of the signal (e.g. active absorption from a measured elevation) replaces the signal and
-keeps the face.
+``piston`` and ``irregular_piston`` (with a spectrum) take ``awas:``, active absorption from the elevation
+measured in front of the face (plugins/awas.py): their kinematics then read a run-time state that the
+paddle updates once per step (Wavemaker.feedback_size / feedback).
 
 Irregular waves (docs/irregular.md):
 
