@@ -1,9 +1,10 @@
-"""Built-in equation terms: delta-SPH density diffusion and XSPH.
+"""Built-in equation terms: delta-SPH density diffusion, XSPH and Monaghan's (2000) tensile correction.
 
-Both are ordinary ``term`` plugins (sphframe.interfaces.Term), composed into the pair loop by the
+All three are ordinary ``term`` plugins (sphframe.interfaces.Term), composed into the pair loop by the
 engine exactly as a third-party term would be.  The experiment fields ``density_diffusion: delta``
 and ``xsph_epsilon: e`` are shorthands for ``terms: [{type: density_diffusion, delta: ...}]`` and
-``terms: [{type: xsph, epsilon: ...}]``.
+``terms: [{type: xsph, epsilon: ...}]``; the tensile correction is listed as
+``terms: [{type: tensile_correction}]``.
 """
 from __future__ import annotations
 
@@ -75,7 +76,84 @@ class XSPH(Term):
         return TermFunctions(position=position, finish=finish)
 
 
+class TensileCorrectionConfig(PluginConfig):
+    type: Literal["tensile_correction"] = "tensile_correction"
+    eps_neg: float = Field(0.2, ge=0.0, le=10.0, description="coefficient epsilon of the artificial stress "
+                           "R_a = epsilon |p_a| / rho_a^2 where p_a < 0 (-); Monaghan (2000) and SPHysics 0.2")
+    eps_pos: float = Field(0.01, ge=0.0, le=10.0, description="coefficient epsilon of R_a = epsilon p_a / "
+                           "rho_a^2 where p_a > 0 (-); SPHysics 0.01 (Monaghan 2000: 0 for gases)")
+    exponent: int = Field(4, ge=1, le=8, description="n of f_ab^n, f_ab = W(r_ab) / W(reference) (-); "
+                          "Monaghan (2000) and SPHysics 4")
+    reference: float = Field(1.0, gt=0.0, le=2.0, description="distance at which f_ab = 1, in initial "
+                             "particle spacings dx (-); 1 = Monaghan's (2000) initial spacing; SPHysics' "
+                             "cubic spline uses q = 1/1.5, i.e. h/(1.5 dx) = 0.867 at h = 1.30 dx")
+
+
+class TensileCorrection(Term):
+    """Monaghan's (2000, JCP 159, 290-311) artificial stress against the tensile instability:
+    dv_a/dt += -sum_b m_b (R_a + R_b) f_ab^n grad_a W_ab, f_ab = W(r_ab) / W(reference dx),
+    R_a = eps_neg |p_a| / rho_a^2 if p_a < 0, else eps_pos p_a / rho_a^2 (p_a = 0 gives 0).
+
+    What is matched in SPHysics 2D v2.2 (celij_BC_*_2D.f, getdata_2D.f): the same R (0.01 p/rho^2
+    for p > 0, 0.2 |p|/rho^2 otherwise) added to the pressure term p_a/rho_a^2 + p_b/rho_b^2 with
+    f_ab = (W_ab / W(Delta p))^4, the power taken as (f^2)^2 (here by squaring, so n = 4 is that
+    product).  Two differences: SPHysics adds R f^n inside the pressure term's sum, this term adds
+    its own pair contribution to the running sums (equal up to rounding); and SPHysics fixes
+    Delta p per kernel as q = r/h (cubic spline q = 1/1.5, Wendland 0.5, Gaussian sqrt(0.5)) and
+    switches the correction on only with the cubic spline and Gaussian kernels, while here
+    Delta p = ``reference`` x dx (1 by default, Monaghan's choice of the initial spacing) and any
+    kernel may be used.  W(reference dx) is computed once at build (a frozen constant).
+
+    Pairs: fluid-fluid only.  With repulsive walls (the paper's) wall particles have no pressure of
+    their own and act through the wall force, and SPHysics' Monaghan-wall loops leave them out too.
+    With dynamic walls SPHysics (Dalrymple walls) also applies it to fluid-wall pairs; here it does
+    not: the correction is against fluid particles pairing, and the walls' pressure already repels
+    fluid, so this term changes nothing next to the walls whatever the boundary."""
+
+    type_name = "tensile_correction"
+    Config = TensileCorrectionConfig
+    rates = ("momentum",)
+    pairs = "fluid"
+
+    def build(self, ctx, env):
+        THREE = ctx.dim == 3
+        w = env.w
+        w_ref = float(w(self.config.reference * ctx.dx))
+        if not w_ref > 0.0:
+            raise ValueError(f"reference = {self.config.reference} dx lies outside the kernel support "
+                             f"({ctx.support / ctx.dx:.3g} dx): W there is 0; use a smaller reference")
+        INV_WREF = 1.0 / w_ref
+        EPS_NEG, EPS_POS, N = float(self.config.eps_neg), float(self.config.eps_pos), int(self.config.exponent)
+
+        @njit(inline="always")
+        def stress(p, rho):  # R = eps p / rho^2, eps by the sign of p
+            if p > 0.0:
+                return EPS_POS * (p / (rho * rho))
+            return EPS_NEG * (-p / (rho * rho))
+
+        @njit(inline="always")
+        def power(f):  # f^N by squaring: N = 4 is (f^2)^2, as SPHysics
+            out = 1.0
+            base = f
+            k = N
+            while k > 0:
+                if k & 1:
+                    out *= base
+                base *= base
+                k >>= 1
+            return out
+
+        @njit(inline="always")
+        def momentum(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):
+            c = m_j * (stress(P.press[i], rho_i) + stress(P.press[j], rho_j)) * power(w(r) * INV_WREF) * F
+            if THREE:
+                return -(c * rx), -(c * ry), -(c * rz)
+            return -(c * rx), -(c * ry), 0.0
+
+        return TermFunctions(momentum=momentum)
+
+
 @hookimpl
 def sphframe_register(registry):
-    for cls in (DensityDiffusion, XSPH):
+    for cls in (DensityDiffusion, XSPH, TensileCorrection):
         registry.register(cls)

@@ -29,14 +29,42 @@ class _Model(StrictModel):
 
 
 # ---- scene primitives --------------------------------------------------------------------------
+class RigidRotation(_Model):
+    """Initial velocity of a rigid rotation about ``centre``: (u, w) = omega (-(z - zc), x - xc)."""
+
+    type: Literal["rigid_rotation"] = "rigid_rotation"
+    omega: float = Field(description="angular velocity (rad/s); > 0 counter-clockwise in the x-z plane")
+    centre: Point = Field(description="centre of rotation [x, z] (m)")
+
+    @model_validator(mode="after")
+    def _plane(self):
+        if len(self.centre) != 2:
+            raise ValueError("rigid_rotation is 2D: give centre as [x, z] (m)")
+        return self
+
+
+class UniformVelocity(_Model):
+    """The same initial velocity for every particle of the primitive."""
+
+    type: Literal["uniform"] = "uniform"
+    value: Point = Field(description="velocity [u, w] (m/s)")
+
+
+InitialVelocity = Annotated[Union[RigidRotation, UniformVelocity], Field(discriminator="type")]
+_VELOCITY = ("initial velocity of the particles, chosen by `type:` (rigid_rotation: omega rad/s about "
+             "centre m; uniform: value m/s); default at rest")
+
+
 class FluidBlock(_Model):
-    """A rectangle (box in 3D) of water on a regular lattice of spacing dx, at rest, hydrostatic."""
+    """A rectangle (box in 3D) of water on a regular lattice of spacing dx, hydrostatic, at rest or
+    with the initial ``velocity``."""
 
     type: Literal["fluid_block"] = "fluid_block"
     lower: Point = Field(description="lower corner (m)")
     upper: Point = Field(description="upper corner (m)")
     surface: float | None = Field(None, description="free-surface level for the hydrostatic initial "
                                   "pressure (m); default the block's top")
+    velocity: InitialVelocity | None = Field(None, description=_VELOCITY)
 
     @model_validator(mode="after")
     def _corners(self):
@@ -54,6 +82,7 @@ class FluidPolygon(_Model):
     type: Literal["fluid_polygon"] = "fluid_polygon"
     points: list[Point] = Field(min_length=3, description=f"polygon vertices (m); at most {_MAX}")
     surface: float | None = Field(None, description="free-surface level (m); default the polygon's top")
+    velocity: InitialVelocity | None = Field(None, description=_VELOCITY)
 
 
 class Wall(_Model):
@@ -323,6 +352,10 @@ class ExperimentBase(_Model):
                 if len(p) != dim:
                     raise ValueError(f"scene.{k} ({self.scene[k].type}) has a point {p} with {len(p)} "
                                      f"coordinates; dim is {dim}")
+            vel = getattr(item, "velocity", None)
+            if vel is not None and vel.type == "uniform" and len(vel.value) != dim:
+                raise ValueError(f"scene.{k} ({self.scene[k].type}) velocity.value {vel.value} has "
+                                 f"{len(vel.value)} components; dim is {dim}")
         if not any(item.type in ("fluid_block", "fluid_polygon") for _, item in primitives):
             raise ValueError("scene has no fluid: add a fluid_block, fluid_polygon or flume")
         # resolution: every fluid primitive must be at least 2 particles thick
@@ -369,7 +402,7 @@ class ExperimentBase(_Model):
 
 
 _UNION_FIELDS = {"kernel", "viscosity", "boundary", "integrator", "wavemakers", "probes", "terms", "scene",
-                 "segments"}
+                 "segments", "velocity"}
 
 
 def _readable_loc(loc) -> str:

@@ -1,7 +1,8 @@
 """Scene building: geometry primitives -> particles (fluid lattice, wall and paddle particles).
 
-Fluid is placed on a regular lattice of spacing dx, at rest, with the hydrostatic density that matches
-the Tait equation.  Walls are polylines discretised by the chosen boundary plugin (one layer for
+Fluid is placed on a regular lattice of spacing dx, at rest (or with the primitive's ``velocity``:
+a rigid rotation or a uniform velocity), with the hydrostatic density that matches the Tait
+equation.  Walls are polylines discretised by the chosen boundary plugin (one layer for
 repulsive walls, several for dynamic boundaries).  Fluid particles must stay at least ~dx/2 clear of
 every wall and on its wet side: a fluid block that crosses a wall is an error; a fluid polygon is
 clipped to the wet side automatically (that is how flumes with sloping beds are filled).
@@ -91,9 +92,32 @@ def _closest_wall(px, py, polylines):
     return best, side, owner
 
 
+def initial_velocity(spec, pos):
+    """The (dim, n) initial velocity of a fluid primitive's particles at ``pos`` (m/s); zeros when
+    ``spec`` (a config.RigidRotation / UniformVelocity) is None."""
+    vel = np.zeros_like(pos)
+    if spec is None:
+        return vel
+    if spec.type == "rigid_rotation":
+        xc, zc = spec.centre
+        vel[0] = -spec.omega * (pos[-1] - zc)
+        vel[-1] = spec.omega * (pos[0] - xc)
+    else:
+        vel[:] = np.asarray(spec.value, float)[:, None]
+    return vel
+
+
 def fluid_particles(exp, polylines, dx):
+    """(positions (dim, n), free-surface level of each particle (n,)) of the scene's fluid."""
+    pos, surf, _ = fluid_lattice(exp, polylines, dx)
+    return pos, surf
+
+
+def fluid_lattice(exp, polylines, dx):
+    """(positions, surface levels, initial velocities (dim, n)) of the scene's fluid primitives."""
     blocks = []
     surfaces = []
+    velocities = []
     offset, clearance = LAYOUTS[exp.fluid_layout]
     for k, item in expand_scene(exp.scene):
         if item.type == "fluid_block":
@@ -134,7 +158,8 @@ def fluid_particles(exp, polylines, dx):
                     f"move it inside the tank or flume")
         blocks.append(p)
         surfaces.append(np.full(p.shape[1], surf))
-    return np.hstack(blocks), np.concatenate(surfaces)
+        velocities.append(initial_velocity(getattr(item, "velocity", None), p))
+    return np.hstack(blocks), np.concatenate(surfaces), np.hstack(velocities)
 
 
 def hydrostatic_density(rho0, B, gamma, g, head):
@@ -151,11 +176,12 @@ def build_particles(exp, boundary, wavemakers, ctx):
     for wm in wavemakers:
         with plugin_code(wm, "rest_polyline"):
             paddle_lines.append((wm, np.asarray(wm.rest_polyline(ctx), float)))
-    fluid_pos, surf = fluid_particles(exp, polylines + [(-1, pl, False) for _, pl in paddle_lines], dx)
+    fluid_pos, surf, fluid_vel = fluid_lattice(exp, polylines + [(-1, pl, False) for _, pl in paddle_lines], dx)
     nf = fluid_pos.shape[1]
     parts = []
     fl = ParticleArrays.empty(dim, nf)
     fl.pos[:] = fluid_pos
+    fl.vel[:] = fluid_vel
     fl.pos0[:] = fluid_pos
     fl.rho[:] = hydrostatic_density(ctx.rho0, ctx.B, ctx.gamma, ctx.g, surf - fluid_pos[-1])
     fl.mass[:] = fl.rho * dx**dim
