@@ -1,0 +1,142 @@
+"""Stress scene 3: the rotating square patch with and without Monaghan's tensile correction.
+
+    python validation/rotating_patch.py                      # every variant, 3 s each
+    python validation/rotating_patch.py --variants cubic cubic_tc --reuse
+
+Runs validation/stability/rotating_patch.yaml once per variant (the overrides below), classifies
+each run file with sphframe.outcomes.classify, writes validation/results/rotating_patch.csv (outcome,
+first clump time, min pair distance in dx, density noise, wall time, particles) and
+docs/figures/rotating_patch.png (the particles of each variant at a few times, coloured by pressure,
+the particles of pairs closer than 0.5 dx in black).  ``--reuse`` classifies the files of an
+earlier run instead of running again (wall time and particle count from the JSON file each run
+writes beside its run file).
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENE = ROOT / "validation" / "stability" / "rotating_patch.yaml"
+TC = "terms=[{type: tensile_correction}]"
+AV = "viscosity={type: artificial, alpha: 0.1}"
+VARIANTS = {  # name -> (label, overrides); the scene: cubic spline, laminar + SPS viscosity
+    "cubic": ("cubic, SPS", []),
+    "cubic_tc": ("cubic, SPS + TC", [TC]),
+    "cubic_av": ("cubic, art. visc. 0.1", [AV]),
+    "cubic_av_tc": ("cubic, art. visc. 0.1 + TC", [AV, TC]),
+    "quadratic": ("quadratic (paper), SPS", ["kernel.type=quadratic"]),
+    "quadratic_tc": ("quadratic (paper), SPS + TC", ["kernel.type=quadratic", TC]),
+}
+FIELDS = ["variant", "label", "outcome", "first_clump_s", "stopped", "min_pair_dx", "density_noise", "wall_s",
+          "particles", "threads"]
+
+
+def run(name, overrides, out_dir, extra):
+    from sphframe.config import load_experiment
+    from sphframe.simulation import Simulation, SimulationError
+
+    path = out_dir / f"rotating_patch_{name}.h5"
+    exp = load_experiment(SCENE, overrides + extra + [f"output.path={path}", "output.overwrite=true"])
+    sim = Simulation(exp)
+    t0 = time.perf_counter()
+    try:
+        sim.run()
+    except SimulationError as exc:  # a blow-up: the file keeps the output so far and says why
+        print(f"{name}: {exc}".splitlines()[0], flush=True)
+    wall, n = round(time.perf_counter() - t0, 1), sim.state.count(0)
+    path.with_suffix(".json").write_text(json.dumps(dict(wall_s=wall, particles=n, overrides=overrides + extra,
+                                                         threads=os.environ.get("NUMBA_NUM_THREADS", ""))))
+    return path
+
+
+def close_particles(pos, dx, clump=0.5):
+    """Indices of the particles in a pair closer than clump x dx (brute force over a cell sort)."""
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(pos.T).query_pairs(clump * dx, output_type="ndarray")
+    return np.unique(pairs.ravel())
+
+
+def figure(rows, out_dir, png, times):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from sphframe.output import read_snapshots
+
+    fig, axes = plt.subplots(len(rows), len(times), figsize=(2.6 * len(times), 2.7 * len(rows)), squeeze=False)
+    for r, row in enumerate(rows):
+        snaps = read_snapshots(out_dir / f"rotating_patch_{row['variant']}.h5")
+        dx = 0.02
+        for c, t in enumerate(times):
+            ax = axes[r, c]
+            k = int(np.argmin([abs(ts - t) for ts, _ in snaps]))
+            ts, s = snaps[k]
+            fluid = s["kind"] == 0
+            pos, p = s["pos"][:, fluid], s["pressure"][fluid]
+            ax.scatter(pos[0], pos[1], c=p, s=1.2, cmap="coolwarm", vmin=-300, vmax=300, linewidths=0)
+            close = close_particles(pos, dx)
+            ax.scatter(pos[0, close], pos[1, close], s=2.5, c="k", linewidths=0)
+            ax.set_aspect("equal")
+            ax.set_xlim(-0.85, 0.85)
+            ax.set_ylim(-0.85, 0.85)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if r == 0:
+                ax.set_title(f"t = {ts:.2f} s")
+            if c == 0:
+                ax.set_ylabel(row["label"], fontsize=8)
+    fig.suptitle("rotating square patch, L/dx = 50, omega = 1 rad/s: p from -300 (blue) to 300 Pa (red); "
+                 "black: pairs closer than 0.5 dx", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(png, dpi=130)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--set", action="append", default=[], help="extra override for every variant")
+    ap.add_argument("--reuse", action="store_true", help="classify existing run files, do not run")
+    ap.add_argument("--runs", default="/tmp/rotating_patch", help="folder of the run files")
+    ap.add_argument("--csv", default=str(ROOT / "validation" / "results" / "rotating_patch.csv"))
+    ap.add_argument("--png", default=str(ROOT / "docs" / "figures" / "rotating_patch.png"))
+    ap.add_argument("--times", type=float, nargs="+", default=[0.0, 1.0, 2.0, 3.0])
+    args = ap.parse_args()
+    from sphframe.outcomes import classify
+
+    out_dir = Path(args.runs)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    rows = []
+    for name in args.variants:
+        label, overrides = VARIANTS[name]
+        path = out_dir / f"rotating_patch_{name}.h5"
+        if not args.reuse:
+            run(name, overrides, out_dir, args.set)
+        info = json.loads(path.with_suffix(".json").read_text())
+        c = classify(path)
+        clump = c.first("clumped")
+        rows.append(dict(variant=name, label=label, outcome=c.outcome,
+                         first_clump_s="" if clump is None else round(clump, 3),
+                         min_pair_dx=round(c.min_pair, 3), density_noise=f"{c.max_noise:.2e}",
+                         wall_s=info["wall_s"], particles=info["particles"], threads=info["threads"],
+                         stopped="" if c.first("blew_up") is None else round(c.first("blew_up"), 3)))
+        print(rows[-1], flush=True)
+    Path(args.csv).parent.mkdir(parents=True, exist_ok=True)
+    with open(args.csv, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+    figure(rows, out_dir, args.png, args.times)
+    print(f"wrote {args.csv} and {args.png}")
+
+
+if __name__ == "__main__":
+    main()
