@@ -169,3 +169,20 @@ def test_a_reference_outside_the_support_is_refused_at_build():
     with pytest.raises(ExperimentError, match="reference = 1.9 dx lies outside the kernel support"):
         Simulation(exp)
 
+
+
+def test_the_correction_keeps_particles_apart_in_a_tiny_rotating_patch(tmp_path):
+    """Scene 3 at L/dx = 20 (400 particles) to t = 1 s: without the correction two particles come
+    within 0.1 dx (the tensile instability); with it none closer than 0.5 dx (measured: 0.096 and
+    0.52 dx, docs/stability.md)."""
+    from sphframe.outcomes import classify
+
+    closest = {}
+    for name, extra in (("none", []), ("on", [TERM])):
+        path = tmp_path / f"{name}.h5"
+        exp = load_experiment(PATCH, ["dx=0.05", "time.end=1.0", "time.output_interval=0.1",
+                                      f"output.path={path}"] + extra)
+        Simulation(exp).run()
+        closest[name] = classify(path).min_pair
+    assert closest["none"] < 0.2
+    assert closest["on"] > 0.45

@@ -31,11 +31,15 @@ VARIANTS = {  # name -> (label, overrides); the scene: cubic spline, laminar + S
     "cubic_tc": ("cubic, SPS + TC", [TC]),
     "cubic_av": ("cubic, art. visc. 0.1", [AV]),
     "cubic_av_tc": ("cubic, art. visc. 0.1 + TC", [AV, TC]),
+    "cubic_av_tc_sphysics": ("cubic, art. visc. 0.1 + TC, SPHysics' W(h/1.5)", [AV, TC[:-2] + ", reference: 0.8674}]"]),
+    "cubic_av_dd": ("cubic, art. visc. 0.1, delta-SPH 0.1", [AV, "density_diffusion=0.1"]),
+    "cubic_av_dd_tc": ("cubic, art. visc. 0.1, delta-SPH 0.1 + TC", [AV, "density_diffusion=0.1", TC]),
+    "cubic_av_tc_pos0": ("cubic, art. visc. 0.1 + TC, eps_pos = 0", [AV, TC[:-2] + ", eps_pos: 0.0}]"]),
     "quadratic": ("quadratic (paper), SPS", ["kernel.type=quadratic"]),
     "quadratic_tc": ("quadratic (paper), SPS + TC", ["kernel.type=quadratic", TC]),
 }
-FIELDS = ["variant", "label", "outcome", "first_clump_s", "stopped", "min_pair_dx", "density_noise", "wall_s",
-          "particles", "threads"]
+FIELDS = ["variant", "label", "outcome", "first_clump_s", "stopped", "min_pair_dx", "density_noise",
+          "paired_at_end", "p_range_at_end_pa", "wall_s", "particles", "threads"]
 
 
 def run(name, overrides, out_dir, extra):
@@ -51,20 +55,21 @@ def run(name, overrides, out_dir, extra):
     except SimulationError as exc:  # a blow-up: the file keeps the output so far and says why
         print(f"{name}: {exc}".splitlines()[0], flush=True)
     wall, n = round(time.perf_counter() - t0, 1), sim.state.count(0)
-    path.with_suffix(".json").write_text(json.dumps(dict(wall_s=wall, particles=n, overrides=overrides + extra,
+    path.with_suffix(".json").write_text(json.dumps(dict(wall_s=wall, particles=n, dx=exp.dx,
+                                                         overrides=overrides + extra,
                                                          threads=os.environ.get("NUMBA_NUM_THREADS", ""))))
     return path
 
 
 def close_particles(pos, dx, clump=0.5):
-    """Indices of the particles in a pair closer than clump x dx (brute force over a cell sort)."""
+    """Indices of the particles in a pair closer than clump x dx (a k-d tree: scipy, the analysis extra)."""
     from scipy.spatial import cKDTree
 
     pairs = cKDTree(pos.T).query_pairs(clump * dx, output_type="ndarray")
     return np.unique(pairs.ravel())
 
 
-def figure(rows, out_dir, png, times):
+def figure(rows, out_dir, png, times, dx):
     import matplotlib
 
     matplotlib.use("Agg")
@@ -74,8 +79,7 @@ def figure(rows, out_dir, png, times):
 
     fig, axes = plt.subplots(len(rows), len(times), figsize=(2.6 * len(times), 2.7 * len(rows)), squeeze=False)
     for r, row in enumerate(rows):
-        snaps = read_snapshots(out_dir / f"rotating_patch_{row['variant']}.h5")
-        dx = 0.02
+        snaps = list(read_snapshots(out_dir / f"rotating_patch_{row['variant']}.h5"))
         for c, t in enumerate(times):
             ax = axes[r, c]
             k = int(np.argmin([abs(ts - t) for ts, _ in snaps]))
@@ -86,15 +90,15 @@ def figure(rows, out_dir, png, times):
             close = close_particles(pos, dx)
             ax.scatter(pos[0, close], pos[1, close], s=2.5, c="k", linewidths=0)
             ax.set_aspect("equal")
-            ax.set_xlim(-0.85, 0.85)
-            ax.set_ylim(-0.85, 0.85)
+            ax.set_xlim(-1.6, 1.6)
+            ax.set_ylim(-1.6, 1.6)
             ax.set_xticks([])
             ax.set_yticks([])
             if r == 0:
                 ax.set_title(f"t = {ts:.2f} s")
             if c == 0:
                 ax.set_ylabel(row["label"], fontsize=8)
-    fig.suptitle("rotating square patch, L/dx = 50, omega = 1 rad/s: p from -300 (blue) to 300 Pa (red); "
+    fig.suptitle(f"rotating square patch, L/dx = {1.0 / dx:g}, omega = 1 rad/s: p from -300 (blue) to 300 Pa (red); "
                  "black: pairs closer than 0.5 dx", fontsize=8)
     fig.tight_layout()
     fig.savefig(png, dpi=130)
@@ -109,8 +113,11 @@ def main():
     ap.add_argument("--csv", default=str(ROOT / "validation" / "results" / "rotating_patch.csv"))
     ap.add_argument("--png", default=str(ROOT / "docs" / "figures" / "rotating_patch.png"))
     ap.add_argument("--times", type=float, nargs="+", default=[0.0, 1.0, 2.0, 3.0])
+    ap.add_argument("--show", nargs="+", default=["cubic_av", "cubic_av_tc", "cubic_av_dd", "cubic_av_dd_tc"],
+                    help="the variants in the figure, one row each")
     args = ap.parse_args()
     from sphframe.outcomes import classify
+    from sphframe.output import read_snapshots
 
     out_dir = Path(args.runs)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -122,10 +129,15 @@ def main():
             run(name, overrides, out_dir, args.set)
         info = json.loads(path.with_suffix(".json").read_text())
         c = classify(path)
+        *_, (t_end, last) = read_snapshots(path)
+        fluid = last["kind"] == 0
+        paired = len(close_particles(last["pos"][:, fluid], info["dx"]))
+        p_end = last["pressure"][fluid]
         clump = c.first("clumped")
         rows.append(dict(variant=name, label=label, outcome=c.outcome,
                          first_clump_s="" if clump is None else round(clump, 3),
                          min_pair_dx=round(c.min_pair, 3), density_noise=f"{c.max_noise:.2e}",
+                         paired_at_end=paired, p_range_at_end_pa=f"{p_end.min():.0f}..{p_end.max():.0f}",
                          wall_s=info["wall_s"], particles=info["particles"], threads=info["threads"],
                          stopped="" if c.first("blew_up") is None else round(c.first("blew_up"), 3)))
         print(rows[-1], flush=True)
@@ -134,7 +146,9 @@ def main():
         w = csv.DictWriter(f, fieldnames=FIELDS)
         w.writeheader()
         w.writerows(rows)
-    figure(rows, out_dir, args.png, args.times)
+    shown = [row for row in rows if row["variant"] in args.show]
+    if shown:
+        figure(shown, out_dir, args.png, args.times, info["dx"])
     print(f"wrote {args.csv} and {args.png}")
 
 

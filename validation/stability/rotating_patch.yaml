@@ -11,9 +11,9 @@ name: rotating_patch
 dx: 0.02                  # m  (L/dx = 50, 2,500 particles)
 gravity: [0.0, 0.0]       # m/s^2
 sound_speed: 10.0         # m/s: 14 x the corners' speed omega L / sqrt(2)
-domain:                   # m: the corners sweep a circle of radius 0.71 m; the box leaves room to spread
-  lower: [-1.5, -1.5]
-  upper: [1.5, 1.5]
+domain:                   # m: the corners are flung out into four arms, 1.9 m from the centre by 3 s
+  lower: [-3.0, -3.0]
+  upper: [3.0, 3.0]
 scene:
   - type: fluid_block
     lower: [-0.5, -0.5]
