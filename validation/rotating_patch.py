@@ -25,18 +25,26 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SCENE = ROOT / "validation" / "stability" / "rotating_patch.yaml"
 TC = "terms=[{type: tensile_correction}]"
-AV = "viscosity={type: artificial, alpha: 0.1}"
+AV = "viscosity={type: artificial, alpha: 0.1}"  # AV; delta = delta-SPH density diffusion 0.1
+DD = "density_diffusion=0.1"
+TC04 = TC[:-2] + ", eps_neg: 0.4}]"
+QUAD = "kernel.type=quadratic"
 VARIANTS = {  # name -> (label, overrides); the scene: cubic spline, laminar + SPS viscosity
     "cubic": ("cubic, SPS", []),
     "cubic_tc": ("cubic, SPS + TC", [TC]),
-    "cubic_av": ("cubic, art. visc. 0.1", [AV]),
-    "cubic_av_tc": ("cubic, art. visc. 0.1 + TC", [AV, TC]),
-    "cubic_av_tc_sphysics": ("cubic, art. visc. 0.1 + TC, SPHysics' W(h/1.5)", [AV, TC[:-2] + ", reference: 0.8674}]"]),
-    "cubic_av_dd": ("cubic, art. visc. 0.1, delta-SPH 0.1", [AV, "density_diffusion=0.1"]),
-    "cubic_av_dd_tc": ("cubic, art. visc. 0.1, delta-SPH 0.1 + TC", [AV, "density_diffusion=0.1", TC]),
-    "cubic_av_tc_pos0": ("cubic, art. visc. 0.1 + TC, eps_pos = 0", [AV, TC[:-2] + ", eps_pos: 0.0}]"]),
-    "quadratic": ("quadratic (paper), SPS", ["kernel.type=quadratic"]),
-    "quadratic_tc": ("quadratic (paper), SPS + TC", ["kernel.type=quadratic", TC]),
+    "quadratic": ("quadratic (paper), SPS", [QUAD]),
+    "quadratic_tc": ("quadratic (paper), SPS + TC", [QUAD, TC]),
+    "quadratic_dd": ("quadratic (paper), SPS, delta", [QUAD, DD]),
+    "quadratic_dd_tc_eps04": ("quadratic (paper), SPS, delta + TC eps_neg 0.4", [QUAD, DD, TC04]),
+    "cubic_av": ("cubic, AV", [AV]),
+    "cubic_av_tc": ("cubic, AV + TC", [AV, TC]),
+    "cubic_av_tc_cfl01": ("cubic, AV + TC, CFL 0.1", [AV, TC, "integrator.cfl=0.1"]),
+    "cubic_av_tc_pos0": ("cubic, AV + TC eps_pos 0", [AV, TC[:-2] + ", eps_pos: 0.0}]"]),
+    "cubic_av_tc_sphysics": ("cubic, AV + TC, SPHysics' W(h/1.5)", [AV, TC[:-2] + ", reference: 0.8674}]"]),
+    "cubic_av_tc_eps04": ("cubic, AV + TC eps_neg 0.4", [AV, TC04]),
+    "cubic_av_dd": ("cubic, AV, delta", [AV, DD]),
+    "cubic_av_dd_tc": ("cubic, AV, delta + TC", [AV, DD, TC]),
+    "cubic_av_dd_tc_eps04": ("cubic, AV, delta + TC eps_neg 0.4", [AV, DD, TC04]),
 }
 FIELDS = ["variant", "label", "outcome", "first_clump_s", "stopped", "min_pair_dx", "density_noise",
           "paired_at_end", "p_range_at_end_pa", "wall_s", "particles", "threads"]
@@ -86,7 +94,7 @@ def figure(rows, out_dir, png, times, dx):
             ts, s = snaps[k]
             fluid = s["kind"] == 0
             pos, p = s["pos"][:, fluid], s["pressure"][fluid]
-            ax.scatter(pos[0], pos[1], c=p, s=1.2, cmap="coolwarm", vmin=-300, vmax=300, linewidths=0)
+            ax.scatter(pos[0], pos[1], c=p, s=2.0, cmap="coolwarm", vmin=-300, vmax=300, linewidths=0)
             close = close_particles(pos, dx)
             ax.scatter(pos[0, close], pos[1, close], s=2.5, c="k", linewidths=0)
             ax.set_aspect("equal")
@@ -113,7 +121,7 @@ def main():
     ap.add_argument("--csv", default=str(ROOT / "validation" / "results" / "rotating_patch.csv"))
     ap.add_argument("--png", default=str(ROOT / "docs" / "figures" / "rotating_patch.png"))
     ap.add_argument("--times", type=float, nargs="+", default=[0.0, 1.0, 2.0, 3.0])
-    ap.add_argument("--show", nargs="+", default=["cubic_av", "cubic_av_tc", "cubic_av_dd", "cubic_av_dd_tc"],
+    ap.add_argument("--show", nargs="+", default=["cubic_av", "cubic_av_tc", "cubic_av_dd", "cubic_av_dd_tc", "cubic_av_dd_tc_eps04"],
                     help="the variants in the figure, one row each")
     args = ap.parse_args()
     from sphframe.outcomes import classify
