@@ -108,7 +108,8 @@ class TensileCorrection(Term):
     their own and act through the wall force, and SPHysics' Monaghan-wall loops leave them out too.
     With dynamic walls SPHysics (Dalrymple walls) also applies it to fluid-wall pairs; here it does
     not: the correction is against fluid particles pairing, and the walls' pressure already repels
-    fluid, so this term changes nothing next to the walls whatever the boundary."""
+    fluid, so no fluid-wall pair is corrected whatever the boundary (a fluid particle next to a wall
+    is still corrected by its fluid neighbours)."""
 
     type_name = "tensile_correction"
     Config = TensileCorrectionConfig

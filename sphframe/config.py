@@ -444,6 +444,8 @@ def _error_message(err) -> str:
         return "unknown field: remove it or check its spelling (see `sphframe schema`)"
     if err["type"] == "union_tag_not_found":
         return "needs a `type:` naming the plugin (see `sphframe plugins`)"
+    if err["type"] == "union_tag_invalid" and "velocity" in err["loc"]:  # not a plugin family
+        return f"unknown type {err.get('ctx', {}).get('tag')!r}; use 'rigid_rotation' or 'uniform'"
     if err["type"] == "union_tag_invalid":
         ctx = err.get("ctx", {})
         return (f"unknown type {ctx.get('tag')!r}; installed: {ctx.get('expected_tags')} "

@@ -155,7 +155,8 @@ def test_a_rigid_rotation_is_the_initial_velocity_and_is_saved(tmp_path):
 @pytest.mark.parametrize("override, message", [
     ("scene.0.velocity.centre=[0, 0, 1]", "rigid_rotation is 2D: give centre as [x, z] (m)"),
     ("scene.0.velocity={type: uniform, value: [1, 2, 3]}", "velocity.value [1.0, 2.0, 3.0] has 3 components"),
-    ("scene.0.velocity={type: spin}", "scene.0.velocity (type fluid_block): unknown type 'spin'"),
+    ("scene.0.velocity={type: spin}",
+     "scene.0.velocity (type fluid_block): unknown type 'spin'; use 'rigid_rotation' or 'uniform'"),
     ("terms=[{type: tensile_correction, reference: 3}]", "terms.0.reference (type tensile_correction)"),
 ])
 def test_bad_velocity_and_term_settings_name_the_field(override, message):
