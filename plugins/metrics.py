@@ -273,6 +273,8 @@ class HydrostaticError(Metric):
 class _OutcomeConfig(MetricConfig):
     clump: float = Field(0.5, gt=0.0, description="pairs closer than this many dx are a clump (-)")
     noise: float = Field(1.0e-3, gt=0.0, description="RMS local density scatter over rho0 that is noisy (-)")
+    paired: float = Field(0.0, ge=0.0, lt=1.0, description="clumped only when more than this fraction of "
+                          "the fluid particles has a neighbour closer than clump dx (-); 0: any pair")
 
 
 class _Outcome(Metric):
@@ -290,9 +292,9 @@ class _Outcome(Metric):
     def classification(self, run):
         from sphframe.outcomes import Thresholds, classify
 
-        key = ("outcome", self.config.clump, self.config.noise)
+        key = ("outcome", self.config.clump, self.config.noise, self.config.paired)
         if key not in run.memo:
-            run.memo[key] = classify(run.path, Thresholds(self.config.clump, self.config.noise))
+            run.memo[key] = classify(run.path, Thresholds(self.config.clump, self.config.noise, self.config.paired))
         return run.memo[key]
 
 

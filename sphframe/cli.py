@@ -272,13 +272,20 @@ def cmd_converge(args) -> int:
 
 def cmd_stability(args) -> int:
     from .outcomes import Thresholds
-    from .stability import run_stability
+    from .stability import restate, run_stability
 
-    spec, base = sweep_spec_from_args(args)
     accept = [a.strip() for a in args.accept.split(",") if a.strip()]
-    rows, env, charts = run_stability(spec, args.out, accept=accept, thresholds=Thresholds(args.clump, args.noise),
-                                      base_dir=base, quiet=args.quiet)
-    first = list(spec.grid)[0]
+    if not 0.0 <= args.paired < 1.0:
+        raise ExperimentError(f"--paired {args.paired}: give a fraction of the fluid particles, 0 <= f < 1")
+    th = Thresholds(args.clump, args.noise, args.paired)
+    if args.restate:
+        rows, env, charts = restate(args.out, accept=accept, thresholds=th)
+        first = next(k[len("largest_acceptable_"):] for k in env[0] if k.startswith("largest_acceptable_"))
+    else:
+        spec, base = sweep_spec_from_args(args)
+        rows, env, charts = run_stability(spec, args.out, accept=accept, thresholds=th, base_dir=base,
+                                          quiet=args.quiet)
+        first = list(spec.grid)[0]
     for e in env:
         others = ", ".join(f"{k}={v}" for k, v in e.items() if k not in ("method", "tried", "failures")
                            and not k.startswith("largest_"))
@@ -451,6 +458,12 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--clump", type=float, default=0.5, help="a pair closer than this many dx is a clump (default 0.5)")
     sb.add_argument("--noise", type=float, default=1e-3,
                     help="density scatter / rho0 above which a run is noisy (default 1e-3)")
+    sb.add_argument("--paired", type=float, default=0.0,
+                    help="clumped only when more than this fraction of the fluid is paired closer than --clump "
+                         "(default 0: any pair)")
+    sb.add_argument("--restate", action="store_true",
+                    help="classify the runs already in --out again (other thresholds) and rewrite its tables "
+                         "and maps; nothing runs")
     sb.add_argument("--out", "-o", default="stability", help="folder (default ./stability)")
     _cluster_options(sb)
     sb.add_argument("--quiet", "-q", action="store_true", help="no line per run")

@@ -10,7 +10,9 @@ each happened, and the run's outcome, the most severe event:
                was removed for one (``stability.lost_particles: remove``)
 ``lost``       fluid particles were removed (left the domain) and the run went on
 ``clumped``    tensile instability: two fluid particles closer than ``clump`` x dx (default 0.5) in a
-               snapshot
+               snapshot -- or, with ``paired`` > 0, more than that fraction of the fluid particles
+               with a neighbour that close (a few surface or corner pairs are not the bulk pairing of
+               the tensile instability: ``paired_fraction`` reports the largest fraction seen)
 ``noisy``      the density field is rough: in a snapshot, the RMS over the fluid particles inside the water
                (at least 5 neighbours within 2.1 dx, their centroid within dx/10) of (rho_i - mean of rho
                over them and i) / rho0 exceeds ``noise`` (a linear field such as the hydrostatic one
@@ -44,6 +46,7 @@ SEVERITY = ("stable", "noisy", "clumped", "lost", "penetrated", "blew_up")
 class Thresholds:
     clump: float = 0.5  # a pair closer than this many dx is a clump (-)
     noise: float = 1.0e-3  # RMS local density scatter over rho0 above which a field is noisy (-)
+    paired: float = 0.0  # clumped only when more than this fraction of the fluid is paired (-)
 
 
 @dataclass
@@ -53,6 +56,7 @@ class Classification:
     min_pair: float = math.nan  # smallest fluid pair distance over the snapshots / dx (-)
     max_noise: float = math.nan  # largest density scatter over the snapshots / rho0 (-)
     warnings: list = field(default_factory=list)  # (quantity, time s, line) of the run's early warnings
+    max_paired: float = math.nan  # largest fraction of fluid particles closer than clump dx to another (-)
 
     def first(self, name):
         return self.events.get(name, (None, ""))[0]
@@ -92,13 +96,14 @@ def _pair_measures(pos, rho, nbr, nnb, dx, out_min, out_dev):
         out_dev[i] = rho[i] - s / (nnb[i] + 1) if inside else np.nan
 
 
-def snapshot_measures(pos, rho, dx, rho0):
-    """(smallest pair distance / dx, RMS density scatter / rho0) of the fluid particles given."""
+def snapshot_measures(pos, rho, dx, rho0, clump: float = 0.5):
+    """(smallest pair distance / dx, RMS density scatter / rho0, fraction of the particles whose
+    nearest neighbour is closer than ``clump`` dx) of the fluid particles given."""
     ok = np.all(np.isfinite(pos), axis=0) & np.isfinite(rho)
     pos, rho = np.ascontiguousarray(pos[:, ok]), np.ascontiguousarray(rho[ok])
     n = pos.shape[1]
     if n < 2:
-        return math.nan, math.nan
+        return math.nan, math.nan, math.nan
     radius = 2.1 * dx  # not 2 dx: no lattice distance lies on the radius
     grid = CellGrid.cover(pos.min(axis=1) - radius, pos.max(axis=1) + radius, radius / REACH)
     cell_of, order, outside = np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n, np.int8)
@@ -117,7 +122,7 @@ def snapshot_measures(pos, rho, dx, rho0):
     _pair_measures(pos, rho, nbr, nnb, dx, dmin, dev)
     dev = dev[np.isfinite(dev)]
     noise = float(np.sqrt(np.mean(dev**2)) / rho0) if dev.size else math.nan
-    return float(np.min(dmin) / dx), noise
+    return float(np.min(dmin) / dx), noise, float(np.mean(dmin < clump * dx))
 
 
 def _run_events(f, attrs) -> dict:
@@ -162,16 +167,20 @@ def classify(path, thresholds: Thresholds | None = None) -> Classification:
         warnings = read_warnings(f)
         dx, rho0 = float(attrs["dx"]), float(attrs["rho0"])
         fluid = f["particles/kind"][...] == 0
-        min_pair, max_noise = math.inf, 0.0
+        min_pair, max_noise, max_paired = math.inf, 0.0, 0.0
         for key in sorted(f["snapshots"]) if "snapshots" in f else []:
             g = f["snapshots"][key]
             t = float(g.attrs["time"])
-            d, noise = snapshot_measures(g["pos"][...][:, fluid], g["rho"][...][fluid], dx, rho0)
+            d, noise, paired = snapshot_measures(g["pos"][...][:, fluid], g["rho"][...][fluid], dx, rho0,
+                                                 th.clump)
             min_pair, max_noise = min(min_pair, d), max(max_noise, noise if noise == noise else 0.0)
-            if d < th.clump and "clumped" not in events:
-                events["clumped"] = (t, f"two fluid particles {d:.3g} dx apart")
+            max_paired = max(max_paired, paired if paired == paired else 0.0)
+            if d < th.clump and paired > th.paired and "clumped" not in events:
+                events["clumped"] = (t, f"two fluid particles {d:.3g} dx apart, {100 * paired:.2g} % of the "
+                                        f"fluid paired closer than {th.clump:g} dx")
             if noise > th.noise and "noisy" not in events:
                 events["noisy"] = (t, f"density scatter {noise:.2e} rho0")
     outcome = max(events, key=SEVERITY.index) if events else "stable"
-    return Classification(outcome, events, min_pair if min_pair < math.inf else math.nan,
-                          max_noise if math.isfinite(min_pair) else math.nan, warnings)
+    finite = math.isfinite(min_pair)
+    return Classification(outcome, events, min_pair if finite else math.nan, max_noise if finite else math.nan,
+                          warnings, max_paired if finite else math.nan)

@@ -40,7 +40,8 @@ def stability_rows(result, axes: list[str], thresholds: Thresholds) -> list[dict
             row.update(outcome=r["status"], detail=(str(r.get("message", "")).splitlines() or [""])[-1])
         else:
             c = classify(path, thresholds)
-            row.update(outcome=c.outcome, min_pair_dx=c.min_pair, density_noise=c.max_noise,
+            row.update(outcome=c.outcome, min_pair_dx=c.min_pair, paired_fraction=c.max_paired,
+                       density_noise=c.max_noise,
                        **{f"t_{name}": c.first(name) for name in SEVERITY[1:]},
                        detail="; ".join(f"{k}: {v[1]}" for k, v in c.events.items()),
                        warnings=" ".join(f"{q}@{t:.4g}" for q, t, _ in c.warnings))
@@ -117,6 +118,40 @@ def _write(path: Path, rows: list[dict]):
         w.writerows(rows)
 
 
+def _write_all(out: Path, rows, axes, accept):
+    _write(out / "stability.csv", rows)
+    env = envelope(rows, axes, set(accept))
+    _write(out / "envelope.csv", env)
+    charts = [map_chart(out / f"stability_{m or 'base'}.png", rows, axes, m)
+              for m in dict.fromkeys(r["method"] for r in rows)]
+    return env, charts
+
+
+def restate(out, accept=("stable",), thresholds: Thresholds | None = None):
+    """Classify the runs of an existing map folder again (other thresholds, a newer classifier)
+    and rewrite ``stability.csv``, ``envelope.csv`` and the charts; nothing is run.  The axes and
+    points come from the folder's ``sweep.json`` and ``results.csv``."""
+    import json
+    from types import SimpleNamespace
+
+    out = Path(out)
+    try:
+        axes = list(json.loads((out / "sweep.json").read_text())["grid"])
+        with open(out / "results.csv", newline="") as f:
+            table = list(csv.DictReader(f))
+    except (OSError, ValueError, KeyError) as exc:
+        raise ExperimentError(f"--restate: {out} is not a finished map folder ({exc})") from None
+    for r in table:  # the CSV's text back to numbers where the axis is numeric
+        for a in axes:
+            try:
+                r[a] = float(r[a])
+            except ValueError:
+                pass
+    rows = stability_rows(SimpleNamespace(rows=table, csv=out / "results.csv"), axes, thresholds or Thresholds())
+    env, charts = _write_all(out, rows, axes, accept)
+    return rows, env, charts
+
+
 def run_stability(spec, out, accept=("stable",), thresholds: Thresholds | None = None, base_dir=".",
                   log=print, quiet=False):
     """Run the sweep ``spec`` (its grid: the map's axes, the first one enveloped) with the
@@ -131,15 +166,11 @@ def run_stability(spec, out, accept=("stable",), thresholds: Thresholds | None =
         raise ExperimentError(f"--accept: unknown outcome(s) {sorted(unknown)}; choose from {list(SEVERITY)}")
     th = thresholds or Thresholds()
     names = {m if isinstance(m, str) else m.get("type") for m in spec.metrics}
-    spec.metrics = list(spec.metrics) + [{"type": m, "clump": th.clump, "noise": th.noise}
+    spec.metrics = list(spec.metrics) + [{"type": m, "clump": th.clump, "noise": th.noise, "paired": th.paired}
                                          if m in ("outcome", "min_pair_distance", "density_noise") else m
                                          for m in _METRICS if m not in names]
     out = Path(out)
     result = run_sweep(spec, out, base_dir=base_dir, log=log, quiet=quiet)
     rows = stability_rows(result, axes, th)
-    _write(out / "stability.csv", rows)
-    env = envelope(rows, axes, set(accept))
-    _write(out / "envelope.csv", env)
-    charts = [map_chart(out / f"stability_{m or 'base'}.png", rows, axes, m)
-              for m in dict.fromkeys(r["method"] for r in rows)]
+    env, charts = _write_all(out, rows, axes, accept)
     return rows, env, charts

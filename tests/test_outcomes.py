@@ -71,10 +71,27 @@ def test_noise_clumps_losses_crossings_and_blow_ups_are_each_seen_with_their_fir
     assert set(c.events) == {"blew_up", "clumped", "noisy"}
 
 
+def test_a_paired_fraction_threshold_tells_a_few_close_pairs_from_bulk_pairing(tmp_path):
+    from sphframe.outcomes import Thresholds
+
+    pos = lattice()  # 400 particles
+    one = pos.copy()
+    one[:, 1] = one[:, 0] + [0.3 * DX, 0.0]  # one pair: 2 of 400 particles paired
+    bulk = pos.copy()
+    bulk[1, ::2] += 0.7 * DX  # every other particle (even row) 0.3 dx from the next row: all paired
+    path = write_run(tmp_path / "c.h5", [(0.0, pos, hydrostatic(pos)), (0.5, one, hydrostatic(pos))])
+    c = classify(path)
+    assert c.outcome == "clumped" and c.max_paired == pytest.approx(2 / 400)
+    assert classify(path, Thresholds(paired=0.01)).outcome == "stable"
+    c = classify(write_run(tmp_path / "b.h5", [(0.0, pos, hydrostatic(pos)), (0.9, bulk, hydrostatic(pos))]),
+                 Thresholds(paired=0.01))
+    assert c.outcome == "clumped" and c.first("clumped") == 0.9 and c.max_paired == pytest.approx(1.0)
+
+
 def test_measures_skip_removed_particles_and_need_two():
     pos = lattice(5)
     pos[:, 3] = np.nan  # a removed particle's snapshot position
-    d, noise = snapshot_measures(pos, hydrostatic(np.nan_to_num(pos)), DX, RHO0)
+    d, noise, paired = snapshot_measures(pos, hydrostatic(np.nan_to_num(pos)), DX, RHO0)
     assert d == pytest.approx(1.0)
     assert np.isnan(snapshot_measures(pos[:, :1], np.ones(1), DX, RHO0)[0])
 
