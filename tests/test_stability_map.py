@@ -33,3 +33,12 @@ def test_a_two_point_map_finds_the_blow_up(tmp_path, capsys):
     assert rows["0.2"]["outcome"] in ("stable", "noisy", "clumped")
     assert "largest stable/noisy/clumped integrator.cfl = 0.2" in printed
     assert (tmp_path / "stability_paper.png").stat().st_size > 10_000
+    # classified again from the files, nothing run: a clump threshold of 0.01 dx leaves the CFL 0.2 run unclumped
+    before = (tmp_path / "results.csv").read_text()
+    assert main(["stability", "unused.yaml", "--out", str(tmp_path), "--restate", "--clump", "0.01"]) == 0
+    assert (tmp_path / "results.csv").read_text() == before
+    with open(tmp_path / "stability.csv") as f:
+        again = {r["integrator.cfl"]: r for r in csv.DictReader(f)}
+    assert again["1.0"]["outcome"] == "blew_up" and "clumped" not in again["0.2"]["detail"]
+    assert float(again["0.2"]["paired_fraction"]) == 0.0
+    assert main(["stability", "unused.yaml", "--out", str(tmp_path), "--restate", "--paired", "1.5"]) == 2
