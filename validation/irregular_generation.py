@@ -2,6 +2,7 @@
 
     NUMBA_NUM_THREADS=1 python validation/irregular_generation.py --run    # about 25,000 particles, 14 Tp
     python validation/irregular_generation.py --analyse                    # table, CSVs, figure
+    python validation/irregular_generation.py --run --analyse --resolution 5   # Hm0/dx = 5 (dx = 0.01 m)
 
 Flat flume h = 0.2 m; JONSWAP (gamma 3.3) Hm0 = 0.05 m, Tp = 0.897 s (kp h = 1.2: Lp = 1.047 m,
 Hm0/Lp = 0.048), seed 1, **dx = 0.005 m: Hm0/dx = 10**, h/dx = 40; the recommended physics (Wendland C2,
@@ -13,7 +14,11 @@ long; a sponge (x from 1.7 Lp to the end wall, k_max 10 1/s, quadratic) takes th
 0.5, 1.0 and 1.5 Lp; 14 Tp simulated (ramp over 1 Tp).  At each gauge the window is 10 Tp long and
 starts 1.5 Tp + x / cg(fp) after the paddle's start (the ramp, the peak's travel time and a margin); the
 measured Hm0 = 4 std(eta) over it (the variance, as Parseval's m0), with the linear-theory elevation of
-the same components at the gauge over the same window beside it (the same record without the SPH).
+the same components at the gauge over the same window beside it (the same record without the SPH),
+the same with the paddle's ramp (what a perfect linear flume would measure over the window: the slow
+high-frequency fronts arrive late),
+and the measured over the target amplitude of the components in three bands of f/fp (BANDS: the peak,
+the shoulder, the tail), fitted at the components' own frequencies.
 Writes validation/results/irregular_generation/{record.csv, summary.csv} and
 docs/figures/irregular_generation.png.  The run checkpoints every 300 s of wall time and resumes from its
 checkpoint when started again.
@@ -27,7 +32,8 @@ from pathlib import Path
 import numpy as np
 
 DEPTH, HM0, KH_PEAK, GAMMA, SEED, N_COMP = 0.2, 0.05, 1.2, 3.3, 1, 25
-DX = HM0 / 10.0
+RESOLUTION = 10.0  # Hm0/dx; --resolution: another value writes to results/irregular_generation_r<value>/
+DX = HM0 / RESOLUTION
 G = 9.81
 OMEGA_P = math.sqrt(G * KH_PEAK / DEPTH * math.tanh(KH_PEAK))
 TP = 2 * math.pi / OMEGA_P
@@ -41,12 +47,17 @@ FIGURE = ROOT.parent / "docs" / "figures" / "irregular_generation.png"
 DENSITY_DIFFUSION = 0.1  # --density-diffusion: another value writes to results/irregular_generation_dd<value>/
 
 
+def _suffix():
+    return ((f"_r{RESOLUTION:g}" if RESOLUTION != 10.0 else "")
+            + (f"_dd{DENSITY_DIFFUSION:g}" if DENSITY_DIFFUSION != 0.1 else ""))
+
+
 def results_dir():
-    return RESULTS if DENSITY_DIFFUSION == 0.1 else RESULTS.with_name(f"{RESULTS.name}_dd{DENSITY_DIFFUSION:g}")
+    return RESULTS.with_name(RESULTS.name + _suffix())
 
 
 def figure_path():
-    return FIGURE if DENSITY_DIFFUSION == 0.1 else FIGURE.with_name(f"{FIGURE.stem}_dd{DENSITY_DIFFUSION:g}.png")
+    return FIGURE.with_name(f"{FIGURE.stem}{_suffix()}.png")
 
 
 def wavemaker():
@@ -102,6 +113,28 @@ def linear_elevation(t, x):
     return np.cos(np.outer(t, 2 * np.pi * c.frequencies) - k * x + c.phases) @ c.amplitudes, c
 
 
+def linear_ramped_elevation(t, x):
+    """The linear elevation (m) at x (m), t (s) of the paddle's own motion, its ramp included: the ramped
+    displacement's Fourier transform times the piston's transfer function and exp(-i k x) at every
+    frequency, so a front that has not yet arrived is missing here as it is in the flume."""
+    from sphframe.analysis import linear
+    from sphframe.analysis.spectra import random_phase_components
+
+    c = random_phase_components("jonswap", HM0, TP, GAMMA, n_components=N_COMP, seed=SEED)
+    amp = c.amplitudes / np.asarray(linear.piston_transfer(np.asarray(linear.wavenumber(1.0 / c.frequencies, DEPTH)) * DEPTH))
+    dt = TP / 200
+    tt = np.arange(0.0, 40 * END_TP * TP, dt)  # zero-padded: the motion stops at the record's end
+    tr = RAMP_TP * TP
+    ramp = np.where(tt < tr, 0.5 * (1 - np.cos(np.pi * tt / max(tr, 1e-12))), 1.0) * (tt <= END_TP * TP)
+    X = ramp * (np.sin(np.outer(tt, 2 * np.pi * c.frequencies) + c.phases) @ amp)
+    w = 2 * np.pi * np.fft.rfftfreq(len(tt), dt)
+    k = np.r_[0.0, np.asarray(linear.wavenumber(2 * np.pi / w[1:], DEPTH))]
+    transfer = np.r_[0.0, np.asarray(linear.piston_transfer(k[1:] * DEPTH))]
+    # X = A sin(wt) gives eta = (H/S) A cos(wt - kx): eta_hat = i (H/S) X_hat exp(-ikx)
+    eta = np.fft.irfft(1j * transfer * np.fft.rfft(X) * np.exp(-1j * k * x), n=len(tt))
+    return np.interp(t, tt, eta)
+
+
 def window(x):
     from sphframe.analysis import linear
 
@@ -109,6 +142,30 @@ def window(x):
     cg = 0.5 * (OMEGA_P / k) * (1 + 2 * KH_PEAK / math.sinh(2 * KH_PEAK))
     t0 = (RAMP_TP + 0.5) * TP + x / cg
     return t0, t0 + WINDOW_TP * TP
+
+
+BANDS = ((0.5, 1.3), (1.3, 1.8), (1.8, 3.0))  # f/fp: the peak, the shoulder, the tail
+
+
+def component_amplitudes(t, eta, frequencies):
+    """Amplitudes (m) of eta at the sea's own component frequencies (Hz), a least-squares fit of a mean
+    and a cosine and sine per component: over a window of one repeat period they are the DFT bins."""
+    cols = [np.ones_like(t)]
+    for f in frequencies:
+        cols += [np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t)]
+    coef, *_ = np.linalg.lstsq(np.array(cols).T, eta, rcond=None)
+    return np.hypot(coef[1::2], coef[2::2])
+
+
+def band_ratios(t, eta, c):
+    """sqrt(measured energy / target energy) of the components in each band of BANDS (-)."""
+    amp = component_amplitudes(t, eta, c.frequencies)
+    f = c.frequencies * TP
+    out = {}
+    for lo, hi in BANDS:
+        m = (f >= lo) & (f < hi)
+        out[f"band_{lo:g}_{hi:g}fp"] = round(float(np.sqrt(np.sum(amp[m] ** 2) / np.sum(c.amplitudes[m] ** 2))), 4)
+    return out
 
 
 def analyse():
@@ -128,12 +185,15 @@ def analyse():
         lin, c = linear_elevation(t[sel], x)
         hm0 = 4 * float(np.std(eta))
         hm0_lin = 4 * float(np.std(lin))
+        hm0_ramped = 4 * float(np.std(linear_ramped_elevation(t[sel], x)))
         spec = spectral_parameters(wave_spectrum(t[sel], eta, segment_duration=0.999 * (t[sel][-1] - t[sel][0])))
         rows.append(dict(x_over_Lp=f, x_m=round(x, 4), window_s=f"{t0:.3f}-{t1:.3f}", Hm0_measured=round(hm0, 5),
-                         Hm0_linear_same_window=round(hm0_lin, 5), Hm0_target=HM0,
+                         Hm0_linear_same_window=round(hm0_lin, 5),
+                         Hm0_linear_ramped=round(hm0_ramped, 5), Hm0_target=HM0,
                          measured_over_target=round(hm0 / HM0, 4), measured_over_linear=round(hm0 / hm0_lin, 4),
                          Hm0_dx=round(hm0 / DX, 2), Tp_measured=round(spec.tp, 4), Tp_target=round(TP, 4),
-                         Tm10_measured=round(spec.tm10, 4), mean_eta_m=round(float(np.mean(eta)), 5)))
+                         Tm10_measured=round(spec.tm10, 4), mean_eta_m=round(float(np.mean(eta)), 5),
+                         **band_ratios(t[sel], eta, c)))
     for r in rows:
         print(r)
     with open(results_dir() / "summary.csv", "w", newline="") as fh:
@@ -175,9 +235,15 @@ def main():
     ap.add_argument("--analyse", action="store_true", help="table and figure from the record")
     ap.add_argument("--density-diffusion", type=float, default=0.1,
                     help="delta-SPH coefficient (-); another value than 0.1 writes to irregular_generation_dd<value>/")
+    ap.add_argument("--resolution", type=float, default=10.0,
+                    help="Hm0/dx (-), so dx = 0.05 m / resolution; another value than 10 writes to "
+                         "irregular_generation_r<value>/")
     args = ap.parse_args()
-    global DENSITY_DIFFUSION
+    if not args.resolution > 0:
+        ap.error(f"--resolution must be positive (Hm0/dx), got {args.resolution:g}")
+    global DENSITY_DIFFUSION, RESOLUTION, DX
     DENSITY_DIFFUSION = args.density_diffusion
+    RESOLUTION, DX = args.resolution, HM0 / args.resolution
     if not (args.run or args.analyse):
         ap.error("give --run and/or --analyse")
     if args.run:
