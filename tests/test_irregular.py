@@ -548,3 +548,29 @@ def test_short_flume_run_with_the_irregular_piston(tmp_path):
           f"(target Hm0/4 = 7.5 mm, ramp 1.1 s)")
     assert np.all(np.isfinite(g[:, 1:]))
     assert np.all(std > 0.15 * 0.03 / 4)
+
+
+# Opt-in (about 55 min on 2 threads): validation/irregular_generation.py at Hm0/dx = 14, the acceptance of
+# the irregular generation (docs/irregular.md, "Generation in the flume"): the gauge one peak wavelength
+# from the paddle within 10 % of the target Hm0 and Tp within 5 %.  Measured 2026-12-20: 0.911 at 1 Lp,
+# 0.886 at 1.5 Lp (missed there), Tp 0.890 s against 0.897 s.
+@pytest.mark.validation
+def test_irregular_sea_reaches_the_target_hm0_one_wavelength_from_the_paddle(tmp_path):
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parent.parent / "validation"
+    sys.path.insert(0, str(folder))  # the script imports its sibling resumable.py
+    spec = importlib.util.spec_from_file_location("irregular_generation", folder / "irregular_generation.py")
+    ig = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ig)
+    ig.RESOLUTION, ig.DX = 14.0, ig.HM0 / 14.0
+    ig.run(tmp_path)
+    data = np.loadtxt(tmp_path / "record.csv", delimiter=",", skiprows=1)
+    rows = {r["x_over_Lp"]: r for r in ig.summarise(data[:, 0], data)}
+    print(rows)
+    assert set(rows) == set(ig.GAUGES)
+    one = rows[1.0]
+    assert abs(one["measured_over_target"] - 1.0) <= 0.10, one
+    assert abs(one["Tp_measured"] / ig.TP - 1.0) <= 0.05, one

@@ -84,7 +84,8 @@ def experiment(out):
         checkpoint={"wall_interval": 300.0})
 
 
-def run():
+def run(out=None):
+    """Run the flume into ``out`` (default results_dir()), leaving out/record.csv."""
     import numba
 
     from sphframe.output import read_probe
@@ -92,7 +93,7 @@ def run():
 
     from resumable import keep_record, run_resumable
 
-    out = results_dir()
+    out = Path(out) if out is not None else results_dir()
     out.mkdir(parents=True, exist_ok=True)
     h5 = out / "run.h5"
     sim = Simulation(experiment(h5))
@@ -169,10 +170,23 @@ def band_ratios(t, eta, c):
 
 
 def analyse():
-    from sphframe.analysis.spectra import spectral_parameters, wave_spectrum
-
     data = np.loadtxt(results_dir() / "record.csv", delimiter=",", skiprows=1)
     t = data[:, 0]
+    rows = summarise(t, data)
+    for r in rows:
+        print(r)
+    with open(results_dir() / "summary.csv", "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    figure(t, data)
+
+
+def summarise(t, data):
+    """One row per gauge whose window the record covers: the measured Hm0 against the target, its
+    linear references, Tp, Tm-1,0 and the band ratios (record columns: t, then one per gauge)."""
+    from sphframe.analysis.spectra import spectral_parameters, wave_spectrum
+
     rows = []
     for j, f in enumerate(GAUGES):
         x = f * LP
@@ -194,13 +208,7 @@ def analyse():
                          Hm0_dx=round(hm0 / DX, 2), Tp_measured=round(spec.tp, 4), Tp_target=round(TP, 4),
                          Tm10_measured=round(spec.tm10, 4), mean_eta_m=round(float(np.mean(eta)), 5),
                          **band_ratios(t[sel], eta, c)))
-    for r in rows:
-        print(r)
-    with open(results_dir() / "summary.csv", "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        w.writeheader()
-        w.writerows(rows)
-    figure(t, data)
+    return rows
 
 
 def figure(t, data):
