@@ -17,7 +17,8 @@ variants:
     "1": []                                                                    # (0.75, 0.50)
     "3": [scene.0.segments.1.to_depth=1.5, probes.1.x=23.25]                   # (1.50, 0.50)
     "2": [scene.0.segments.2.to_freeboard=1.0, probes.1.x=30.0]                # (0.75, 1.00)
-    "4": [scene.0.segments.1.to_depth=1.5, scene.0.segments.2.to_freeboard=1.0, probes.1.x=24.75]
+    # 4 first overtops at 19.7 s (dx 0.2, 2026-12-20): waves 2-6 from there end at 46.9 s, so it runs to 50 s
+    "4": [scene.0.segments.1.to_depth=1.5, scene.0.segments.2.to_freeboard=1.0, probes.1.x=24.75, time.end=50.0]
 metrics:
   - {type: sigma, n1: 2, n2: 6, period: 4.73, height: 1.0}
   - {type: sigma_over_mu, n1: 2, n2: 6, period: 4.73, height: 1.0}
