@@ -148,19 +148,13 @@ def window(x):
 BANDS = ((0.5, 1.3), (1.3, 1.8), (1.8, 3.0))  # f/fp: the peak, the shoulder, the tail
 
 
-def component_amplitudes(t, eta, frequencies):
-    """Amplitudes (m) of eta at the sea's own component frequencies (Hz), a least-squares fit of a mean
-    and a cosine and sine per component: over a window of one repeat period they are the DFT bins."""
-    cols = [np.ones_like(t)]
-    for f in frequencies:
-        cols += [np.cos(2 * np.pi * f * t), np.sin(2 * np.pi * f * t)]
-    coef, *_ = np.linalg.lstsq(np.array(cols).T, eta, rcond=None)
-    return np.hypot(coef[1::2], coef[2::2])
+def band_ratios(t, eta, c, t0):
+    """sqrt(measured energy / target energy) of the components in each band of BANDS (-): eta's amplitudes
+    at the sea's own frequencies, the harmonics of its repeat period 1/df over the window from t0 (s)."""
+    from sphframe.analysis.waves import harmonic_amplitudes
 
-
-def band_ratios(t, eta, c):
-    """sqrt(measured energy / target energy) of the components in each band of BANDS (-)."""
-    amp = component_amplitudes(t, eta, c.frequencies)
+    amp = harmonic_amplitudes(t, eta, 1.0 / c.df, int(c.harmonics.max()), t_start=t0, n_periods=1).amplitudes
+    amp = amp[c.harmonics - 1]
     f = c.frequencies * TP
     out = {}
     for lo, hi in BANDS:
@@ -207,7 +201,7 @@ def summarise(t, data):
                          measured_over_target=round(hm0 / HM0, 4), measured_over_linear=round(hm0 / hm0_lin, 4),
                          Hm0_dx=round(hm0 / DX, 2), Tp_measured=round(spec.tp, 4), Tp_target=round(TP, 4),
                          Tm10_measured=round(spec.tm10, 4), mean_eta_m=round(float(np.mean(eta)), 5),
-                         **band_ratios(t[sel], eta, c)))
+                         **band_ratios(t, data[:, 1 + j], c, t0)))
     return rows
 
 
