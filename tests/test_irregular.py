@@ -554,23 +554,42 @@ def test_short_flume_run_with_the_irregular_piston(tmp_path):
 # the irregular generation (docs/irregular.md, "Generation in the flume"): the gauge one peak wavelength
 # from the paddle within 10 % of the target Hm0 and Tp within 5 %.  Measured 2026-12-20: 0.911 at 1 Lp,
 # 0.886 at 1.5 Lp (missed there), Tp 0.890 s against 0.897 s.
-@pytest.mark.validation
-def test_irregular_sea_reaches_the_target_hm0_one_wavelength_from_the_paddle(tmp_path):
+def _generation_script():
+    """validation/irregular_generation.py as a module (a fresh one each call: its settings are globals)."""
     import importlib.util
     import sys
     from pathlib import Path
 
     folder = Path(__file__).resolve().parent.parent / "validation"
-    sys.path.insert(0, str(folder))  # the script imports its sibling resumable.py
+    if str(folder) not in sys.path:
+        sys.path.insert(0, str(folder))  # the script imports its sibling resumable.py
     spec = importlib.util.spec_from_file_location("irregular_generation", folder / "irregular_generation.py")
     ig = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(ig)
+    return ig
+
+
+def test_generation_flume_gauges_stop_short_of_the_sponge_and_the_run_covers_their_windows():
+    ig = _generation_script()
+    assert ig.gauges() == (0.5, 1.0, 1.5) and ig.end_time() == pytest.approx(14.0 * ig.TP)
+    ig.FLAT = 3.6
+    assert ig.gauges() == (0.5, 1.0, 1.5, 2.0, 2.5) and ig.sponge_start() == pytest.approx(2.7)
+    assert ig.end_time() > ig.window(2.5 * ig.LP)[1] > 14.0 * ig.TP
+    assert ig.results_dir().name == "irregular_generation_L3.6"
+    exp = ig.experiment("unused.h5")
+    assert exp.probes[0].x == pytest.approx([g * ig.LP for g in ig.gauges()])
+    assert exp.time.end == pytest.approx(ig.end_time())
+
+
+@pytest.mark.validation
+def test_irregular_sea_reaches_the_target_hm0_one_wavelength_from_the_paddle(tmp_path):
+    ig = _generation_script()
     ig.RESOLUTION, ig.DX = 14.0, ig.HM0 / 14.0
     ig.run(tmp_path)
     data = np.loadtxt(tmp_path / "record.csv", delimiter=",", skiprows=1)
     rows = {r["x_over_Lp"]: r for r in ig.summarise(data[:, 0], data)}
     print(rows)
-    assert set(rows) == set(ig.GAUGES)
+    assert set(rows) == set(ig.gauges())
     one = rows[1.0]
     assert abs(one["measured_over_target"] - 1.0) <= 0.10, one
     assert abs(one["Tp_measured"] / ig.TP - 1.0) <= 0.05, one

@@ -3,6 +3,7 @@
     NUMBA_NUM_THREADS=1 python validation/irregular_generation.py --run    # about 25,000 particles, 14 Tp
     python validation/irregular_generation.py --analyse                    # table, CSVs, figure
     python validation/irregular_generation.py --run --analyse --resolution 5   # Hm0/dx = 5 (dx = 0.01 m)
+    python validation/irregular_generation.py --run --analyse --resolution 5 --flume 3.6   # gauges to 2.5 Lp
 
 Flat flume h = 0.2 m; JONSWAP (gamma 3.3) Hm0 = 0.05 m, Tp = 0.897 s (kp h = 1.2: Lp = 1.047 m,
 Hm0/Lp = 0.048), seed 1, **dx = 0.005 m: Hm0/dx = 10**, h/dx = 40; the recommended physics (Wendland C2,
@@ -10,9 +11,10 @@ h = 1.1 sqrt 2 dx, dynamic walls, delta-SPH 0.1, laminar + SPS, predictor-correc
 25 components over 0.5-3 fp, so it repeats after 1/df = 10 Tp: over any window of exactly 10 Tp the
 linear sea's variance is exactly its target's, m0 = Hm0^2/16, whatever the phases, and the measured Hm0
 over such a window is compared with the target itself, not with a sample of it.  The flume is 2.6 Lp
-long; a sponge (x from 1.7 Lp to the end wall, k_max 10 1/s, quadratic) takes the waves out.  Gauges at
-0.5, 1.0 and 1.5 Lp; 14 Tp simulated (ramp over 1 Tp).  At each gauge the window is 10 Tp long and
-starts 1.5 Tp + x / cg(fp) after the paddle's start (the ramp, the peak's travel time and a margin); the
+long (--flume); a sponge (the last 0.9 Lp: from 1.7 Lp to the end wall, k_max 10 1/s, quadratic) takes the
+waves out.  Gauges every 0.5 Lp from 0.5 Lp to 0.2 Lp short of the sponge (0.5, 1.0 and 1.5 Lp in the
+2.6 Lp flume); 14 Tp simulated, longer if the last gauge's window needs it (ramp over 1 Tp).  At each
+gauge the window is 10 Tp long and starts 1.5 Tp + x / cg(fp) after the paddle's start (the ramp, the peak's travel time and a margin); the
 measured Hm0 = 4 std(eta) over it (the variance, as Parseval's m0), with the linear-theory elevation of
 the same components at the gauge over the same window beside it (the same record without the SPH),
 the same with the paddle's ramp (what a perfect linear flume would measure over the window: the slow
@@ -38,9 +40,10 @@ G = 9.81
 OMEGA_P = math.sqrt(G * KH_PEAK / DEPTH * math.tanh(KH_PEAK))
 TP = 2 * math.pi / OMEGA_P
 LP = 2 * math.pi * DEPTH / KH_PEAK
-GAUGES = (0.5, 1.0, 1.5)  # peak wavelengths from the paddle
-FLAT, SPONGE_START = 2.6, 1.7  # peak wavelengths
-END_TP, RAMP_TP, WINDOW_TP = 14.0, 1.0, 10.0
+GAUGE_CHOICES = (0.5, 1.0, 1.5, 2.0, 2.5)  # peak wavelengths from the paddle; gauges() keeps those in the flat
+FLAT, SPONGE_LENGTH = 2.6, 0.9  # peak wavelengths: the flat (--flume) and the sponge at its end
+SPONGE_CLEARANCE = 0.2  # peak wavelengths: no gauge nearer the sponge's start
+END_TP, RAMP_TP, WINDOW_TP = 14.0, 1.0, 10.0  # END_TP: at least; longer when a far gauge's window needs it
 ROOT = Path(__file__).resolve().parent
 RESULTS = ROOT / "results" / "irregular_generation"
 FIGURE = ROOT.parent / "docs" / "figures" / "irregular_generation.png"
@@ -49,7 +52,23 @@ DENSITY_DIFFUSION = 0.1  # --density-diffusion: another value writes to results/
 
 def _suffix():
     return ((f"_r{RESOLUTION:g}" if RESOLUTION != 10.0 else "")
-            + (f"_dd{DENSITY_DIFFUSION:g}" if DENSITY_DIFFUSION != 0.1 else ""))
+            + (f"_dd{DENSITY_DIFFUSION:g}" if DENSITY_DIFFUSION != 0.1 else "")
+            + (f"_L{FLAT:g}" if FLAT != 2.6 else ""))
+
+
+def sponge_start():
+    """Where the sponge starts (peak wavelengths from the paddle)."""
+    return FLAT - SPONGE_LENGTH
+
+
+def gauges():
+    """The gauges' positions (peak wavelengths from the paddle): GAUGE_CHOICES short of the sponge."""
+    return tuple(g for g in GAUGE_CHOICES if g <= sponge_start() - SPONGE_CLEARANCE + 1e-9)
+
+
+def end_time():
+    """The simulated time (s): END_TP periods, or the last gauge's window and a quarter period if later."""
+    return max(END_TP * TP, window(gauges()[-1] * LP)[1] + 0.25 * TP)
 
 
 def results_dir():
@@ -68,18 +87,18 @@ def wavemaker():
 def experiment(out):
     from sphframe.config import make_experiment
 
-    end = END_TP * TP
+    end = end_time()
     return make_experiment(
         name="irregular_generation", dx=DX,
         scene=[{"type": "flume", "still_water_level": DEPTH, "behind_paddle": 0.1,
                 "segments": [{"type": "flat", "length": FLAT * LP}]}],
         wavemakers=[wavemaker()],
-        terms=[{"type": "sponge", "x_start": SPONGE_START * LP, "length": (FLAT - SPONGE_START) * LP,
+        terms=[{"type": "sponge", "x_start": sponge_start() * LP, "length": SPONGE_LENGTH * LP,
                 "strength": 10.0, "power": 2.0}],
         kernel={"type": "wendland_c2"}, h_factor=1.1, boundary={"type": "dynamic"},
         density_diffusion=DENSITY_DIFFUSION,
         integrator={"type": "predictor_corrector", "cfl": 0.3},
-        probes=[{"type": "gauge", "name": "g", "x": [f * LP for f in GAUGES], "interval": TP / 40}],
+        probes=[{"type": "gauge", "name": "g", "x": [f * LP for f in gauges()], "interval": TP / 40}],
         time={"end": end, "output_interval": end}, output={"path": str(out), "snapshots": False, "overwrite": True},
         checkpoint={"wall_interval": 300.0})
 
@@ -99,7 +118,7 @@ def run(out=None):
     sim = Simulation(experiment(h5))
     run_resumable(sim, h5)
     g = read_probe(h5, "g")[1]
-    keep_record(h5, out / "record.csv", ["t"] + [f"eta_{f:g}Lp" for f in GAUGES], g)
+    keep_record(h5, out / "record.csv", ["t"] + [f"eta_{f:g}Lp" for f in gauges()], g)
     print(f"Hm0/dx = {HM0 / DX:.0f}, {sim.state.n} particles, {sim.step_count} steps, {sim.wall_time:.0f} s wall "
           f"({numba.get_num_threads()} thread(s))")
 
@@ -124,9 +143,9 @@ def linear_ramped_elevation(t, x):
     c = random_phase_components("jonswap", HM0, TP, GAMMA, n_components=N_COMP, seed=SEED)
     amp = c.amplitudes / np.asarray(linear.piston_transfer(np.asarray(linear.wavenumber(1.0 / c.frequencies, DEPTH)) * DEPTH))
     dt = TP / 200
-    tt = np.arange(0.0, 40 * END_TP * TP, dt)  # zero-padded: the motion stops at the record's end
+    tt = np.arange(0.0, 40 * end_time(), dt)  # zero-padded: the motion stops at the record's end
     tr = RAMP_TP * TP
-    ramp = np.where(tt < tr, 0.5 * (1 - np.cos(np.pi * tt / max(tr, 1e-12))), 1.0) * (tt <= END_TP * TP)
+    ramp = np.where(tt < tr, 0.5 * (1 - np.cos(np.pi * tt / max(tr, 1e-12))), 1.0) * (tt <= end_time())
     X = ramp * (np.sin(np.outer(tt, 2 * np.pi * c.frequencies) + c.phases) @ amp)
     w = 2 * np.pi * np.fft.rfftfreq(len(tt), dt)
     k = np.r_[0.0, np.asarray(linear.wavenumber(2 * np.pi / w[1:], DEPTH))]
@@ -182,7 +201,7 @@ def summarise(t, data):
     from sphframe.analysis.spectra import spectral_parameters, wave_spectrum
 
     rows = []
-    for j, f in enumerate(GAUGES):
+    for j, f in enumerate(gauges()):
         x = f * LP
         t0, t1 = window(x)
         sel = (t >= t0) & (t < t1)
@@ -211,8 +230,8 @@ def figure(t, data):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(GAUGES), 1, figsize=(11, 7), sharex=True)
-    for j, (ax, f) in enumerate(zip(axes, GAUGES)):
+    fig, axes = plt.subplots(len(gauges()), 1, figsize=(11, 7), sharex=True)
+    for j, (ax, f) in enumerate(zip(axes, gauges())):
         x = f * LP
         lin, _ = linear_elevation(t, x)
         t0, t1 = window(x)
@@ -240,11 +259,16 @@ def main():
     ap.add_argument("--resolution", type=float, default=10.0,
                     help="Hm0/dx (-), so dx = 0.05 m / resolution; another value than 10 writes to "
                          "irregular_generation_r<value>/")
+    ap.add_argument("--flume", type=float, default=2.6,
+                    help="length of the flat (peak wavelengths), the last 0.9 of it the sponge; gauges every 0.5 Lp "
+                         "up to 0.2 Lp before the sponge; another value than 2.6 writes to irregular_generation_L<value>/")
     args = ap.parse_args()
     if not args.resolution > 0:
         ap.error(f"--resolution must be positive (Hm0/dx), got {args.resolution:g}")
-    global DENSITY_DIFFUSION, RESOLUTION, DX
-    DENSITY_DIFFUSION = args.density_diffusion
+    if not args.flume >= 1.6:
+        ap.error(f"--flume must be at least 1.6 peak wavelengths (a gauge at 0.5 Lp and the sponge), got {args.flume:g}")
+    global DENSITY_DIFFUSION, RESOLUTION, DX, FLAT
+    DENSITY_DIFFUSION, FLAT = args.density_diffusion, args.flume
     RESOLUTION, DX = args.resolution, HM0 / args.resolution
     if not (args.run or args.analyse):
         ap.error("give --run and/or --analyse")
