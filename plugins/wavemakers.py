@@ -496,7 +496,6 @@ class _IrregularConfig(PluginConfig):
 
     @model_validator(mode="after")
     def _one_source(self):
-        given = self.model_fields_set
         if (self.spectrum is None) == (self.signal_file is None):
             which = "both" if self.spectrum is not None else "neither"
             raise ValueError(f"give either spectrum (with hm0 and tp) or signal_file (a CSV of t, X); got {which}")
@@ -509,8 +508,10 @@ class _IrregularConfig(PluginConfig):
             if not f_max > f_min:
                 raise ValueError(f"f_max = {f_max:.4g} Hz must be above f_min = {f_min:.4g} Hz")
         else:
-            extra = sorted(given & {"hm0", "gamma", "sigma_a", "sigma_b", "f_min", "f_max", "n_components",
-                                    "seed"})
+            # values, not model_fields_set: a dumped experiment (a sweep point, a checkpoint) lists every field
+            fields = type(self).model_fields
+            extra = [n for n in ("f_max", "f_min", "gamma", "hm0", "n_components", "seed", "sigma_a", "sigma_b")
+                     if getattr(self, n) != fields[n].default]
             if extra:
                 raise ValueError(f"{', '.join(extra)}: only with a spectrum; a signal_file gives the motion itself")
             if self.ramp_periods and self.tp is None:

@@ -212,6 +212,25 @@ def test_signal_file_uneven_times_with_ramp_and_relative_path(tmp_path):
     assert kin(0.0, 0, 0.2, 0)[0] == 0.0  # ramped from rest although the file starts at 0.01 m
 
 
+def test_signal_file_experiment_survives_its_own_dump(tmp_path):
+    """A sweep hands its workers the dumped experiment, every field written out: the defaults of the
+    spectrum fields must not read as given beside the signal_file (they did, and every point was invalid)."""
+    from sphframe.config import validate
+
+    write_signal(tmp_path / "sig.txt", np.linspace(0.0, 2.0, 50), np.zeros(50), header="")
+    (tmp_path / "exp.yaml").write_text(
+        "name: filepaddle\ndx: 0.05\ntime: {end: 1.0}\n"
+        "scene: [{type: flume, still_water_level: 0.5, segments: [{type: flat, length: 2.0}]}]\n"
+        f"wavemakers: [{{type: irregular_piston, signal_file: {tmp_path / 'sig.txt'}, tp: 1.3, ramp_periods: 1}}]\n")
+    exp = load_experiment(tmp_path / "exp.yaml")
+    again = validate(exp.model_dump(mode="json"), "dumped", None)
+    assert again.wavemakers[0].signal_file == exp.wavemakers[0].signal_file
+    data = exp.model_dump(mode="json")
+    data["wavemakers"][0]["seed"] = 4  # a real spectrum field beside the file is still refused
+    with pytest.raises(ExperimentError, match="seed: only with a spectrum"):
+        validate(data, "dumped", None)
+
+
 @pytest.mark.parametrize("content, words", [
     (None, ["cannot read"]),
     ("t, X\n0, 0\n0.1, abc\n", ["line 3", "not two numbers"]),
