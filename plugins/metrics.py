@@ -178,6 +178,52 @@ class GaugeHeight(Metric):
         return g.mean_height
 
 
+class GaugeHarmonicConfig(MetricConfig):
+    type: Literal["gauge_harmonic"] = "gauge_harmonic"
+    column: str = Field(description="the gauge's column, e.g. eta_x6 (m)")
+    probe: str | None = Field(None, description="probe holding the column; default the one that has it")
+    period: float | None = Field(None, gt=0.0, description="the wave period fitted (s); default the first "
+                                 "wavemaker's period")
+    n_periods: int = Field(3, ge=1, description="length of the fitted window in periods (-)")
+    t_end: float | None = Field(None, gt=0.0, description="end of the window (s); default the record's end")
+
+
+class GaugeHarmonic(Metric):
+    """Twice the first-harmonic amplitude at a gauge over the last ``n_periods`` wave periods of the
+    record (or those ending at ``t_end``), fitted at the period itself (m): a regular wave's steady
+    height once its front has passed, where gauge_height's first waves after the arrival are still the
+    dispersing front (short waves at far gauges)."""
+
+    type_name = "gauge_harmonic"
+    Config = GaugeHarmonicConfig
+    unit = "m"
+
+    def compute(self, run):
+        from sphframe.analysis.waves import harmonic_amplitudes
+
+        c = self.config
+        probes = [run.probes[c.probe]] if c.probe in run.probes else [
+            p for p in run.probes.values() if c.column in p.columns]
+        if not probes or c.column not in probes[0].columns:
+            raise MetricUnavailable(f"no gauge column {c.column!r} in the run")
+        period = c.period
+        if period is None:
+            makers = run.experiment.get("wavemakers") or [{}]
+            period = makers[0].get("period")
+            if not period:
+                raise MetricUnavailable("the first wavemaker has no period: give `period:` (s)")
+        t, eta = probes[0].t, probes[0].column(c.column)
+        ok = np.isfinite(eta)
+        end = c.t_end if c.t_end is not None else float(t[ok][-1])
+        start = end - c.n_periods * period
+        if start < float(t[ok][0]) or end > float(t[ok][-1]) + 1e-9:
+            raise MetricUnavailable(f"gauge {c.column}: the window {start:.4g}-{end:.4g} s is not inside the record "
+                                    f"{t[ok][0]:.4g}-{t[ok][-1]:.4g} s")
+        # the last sample may sit a hair before the window's end: fit over the samples in [start, end]
+        res = harmonic_amplitudes(t[ok], eta[ok], period, 1, t_start=start - 1e-9, n_periods=c.n_periods)
+        return 2.0 * float(res.amplitudes[0])
+
+
 class MaxProbeConfig(MetricConfig):
     type: Literal["max_pressure"] = "max_pressure"
     probe: str = Field(description="probe name")
@@ -321,7 +367,7 @@ DensityNoise = _variant(_Outcome, _OutcomeConfig, "density_noise", "Largest RMS 
                         "neighbourhood mean) / rho0 over the snapshots (-).", attribute="max_noise")
 
 
-METRICS = (WallTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, MaxPressure, FrontRms,
+METRICS = (WallTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, GaugeHarmonic, MaxPressure, FrontRms,
            HydrostaticError, Outcome, MinPairDistance, DensityNoise)
 
 

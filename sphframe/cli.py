@@ -245,6 +245,7 @@ def sweep_spec_from_args(args):
     data["retry_failed"] = data.get("retry_failed", False) or args.retry_failed
     if getattr(args, "cached_only", False):
         data["run"] = False
+    data["reuse_older_code"] = data.get("reuse_older_code", False) or getattr(args, "reuse_older_code", False)
     try:
         return SweepSpec.model_validate(data), base
     except Exception as exc:  # pydantic's ValidationError
@@ -315,6 +316,10 @@ def _cluster_options(parser):
                         help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
     parser.add_argument("--cached-only", action="store_true",
                         help="run nothing: report from the runs already in the folder (the rest stays pending)")
+    parser.add_argument("--reuse-older-code", dest="reuse_older_code", action="store_true",
+                        help="take a point from a finished run of the same experiment and versions made before "
+                             "a physics file was edited (its row says `cached, older code`; you vouch that the "
+                             "edit left the results alone)")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -76,6 +76,10 @@ class SweepSpec(BaseModel):
     retry_failed: bool = Field(False, description="run again the points whose cached run blew up")
     run: bool = Field(True, description="false: run nothing, report what the cache holds (the rest stays "
                       "pending)")
+    reuse_older_code: bool = Field(False, description="report a point from a finished run in the folder whose "
+                                   "experiment and versions are the point's but whose code digest is older (an "
+                                   "edit of a physics file since); its row says `cached, older code` (opt-in: "
+                                   "sphframe cannot tell whether the edit changed the results)")
 
 
 @dataclass
@@ -86,6 +90,7 @@ class Point:
     experiment: Any = None  # the validated experiment, or None when invalid
     key: str = ""
     error: str = ""
+    key_without_code: str = ""  # the key less the code digest (reuse_older_code)
 
     def label(self) -> str:
         return " ".join(f"{k}={v}" for k, v in self.values.items()) or "base"
@@ -184,6 +189,7 @@ def prepare(points: list[Point], spec: SweepSpec, base_dir: Path, registry=None)
             continue
         p.experiment._source_path = source
         p.key = run_key(p.experiment, registry)
+        p.key_without_code = run_key(p.experiment, registry, with_code=False)
 
 
 # ---- identity ------------------------------------------------------------------------------------
@@ -202,10 +208,11 @@ def _plugins_used(exp, registry=None) -> list[tuple[str, Any]]:
     return used
 
 
-def run_key(exp, registry) -> str:
+def run_key(exp, registry, with_code: bool = True) -> str:
     """Content hash of a run: the validated experiment (output path, overwrite flag and checkpoint
     section left out), the versions of sphframe, numba, numpy and of each plugin the experiment uses,
-    and a digest of the source files a run executes (sphframe's core and those plugins' modules)."""
+    and a digest of the source files a run executes (sphframe's core and those plugins' modules;
+    left out with ``with_code=False``, the key reuse_older_code matches on)."""
     import inspect
     import sys
     from importlib import metadata
@@ -224,7 +231,7 @@ def run_key(exp, registry) -> str:
         src = inspect.getsourcefile(module) if module is not None else None
         if src:
             files.append(Path(src))
-    blob = json.dumps({"experiment": data, "versions": versions, "code": _file_digest(files)},
+    blob = json.dumps({"experiment": data, "versions": versions, **({"code": _file_digest(files)} if with_code else {})},
                       sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
@@ -444,18 +451,40 @@ def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=
         raise ExperimentError(f"--out {out}: cannot create the sweep folder ({exc.strerror})") from None
     lock = _lock(out)
     try:
+        from .registry import get_registry
+
+        registry = registry or get_registry()
         metrics = build_metrics(spec.metrics, registry)
         points = expand(spec)
         prepare(points, spec, Path(base_dir), registry)
-        return _execute(spec, points, metrics, out, log if not quiet else (lambda *a: None))
+        return _execute(spec, points, metrics, out, log if not quiet else (lambda *a: None), registry)
     finally:
         lock.close()
 
 
-def _execute(spec, points, metrics, out: Path, log) -> SweepResult:
+def _older_runs(runs: Path, points, retry_failed: bool, registry) -> dict:
+    """key_without_code -> file, of the finished runs in ``runs`` that no point's current key names
+    (made by an older state of the code); a file whose stored experiment no longer validates is skipped."""
+    from .analysis.run import RunAnalysisError, read_run
+
+    current = {p.key for p in points}
+    found = {}
+    for path in sorted(runs.glob("*.h5")):
+        if path.stem in current or path.name.endswith(".partial.h5") or not _is_cached(path, retry_failed):
+            continue
+        try:
+            exp = validate(read_run(path).experiment, f"run file {path.name}", registry)
+        except (RunAnalysisError, ExperimentError):
+            continue
+        found.setdefault(run_key(exp, registry, with_code=False), path)
+    return found
+
+
+def _execute(spec, points, metrics, out: Path, log, registry=None) -> SweepResult:
     runs, table = out / "runs", out / "results.csv"
     columns = _columns(points, metrics)
     (out / "sweep.json").write_text(spec.model_dump_json(indent=1) + "\n")
+    older = _older_runs(runs, points, spec.retry_failed, registry) if spec.reuse_older_code else {}
     rows, todo = [], []
     for p in points:
         row = {"point": p.index, **p.values, "key": p.key}
@@ -463,12 +492,15 @@ def _execute(spec, points, metrics, out: Path, log) -> SweepResult:
             row.update(status="invalid", source="", message=p.error)
         elif _is_cached(runs / f"{p.key}.h5", spec.retry_failed):
             row.update(describe_run(runs / f"{p.key}.h5", metrics), source="cached")
+        elif p.key_without_code in older:
+            row.update(describe_run(older[p.key_without_code], metrics), source="cached, older code",
+                       key=older[p.key_without_code].stem)
         else:
             row.update(status="pending", source="")
             todo.append(p)
         rows.append(row)
     write_table(table, rows, columns)
-    cached = sum(r["source"] == "cached" for r in rows)
+    cached = sum(r["source"].startswith("cached") for r in rows)
     log(f"sweep {out}: {len(points)} points, {cached} cached, {len(points) - cached - len(todo)} invalid, "
         f"{len(todo)} to run")
     for r in rows:

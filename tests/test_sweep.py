@@ -305,3 +305,56 @@ def test_cached_only_reports_without_running(tmp_path):
     result = run_sweep(s, tmp_path / "sw", log=lambda *a: None)
     assert [r["status"] for r in result.rows] == ["pending", "pending"]
     assert not list((tmp_path / "sw" / "runs").iterdir())
+
+
+def test_reuse_older_code_takes_a_run_made_before_a_physics_edit_and_says_so(tmp_path, monkeypatch):
+    """A physics file edited since a run changes every key: the run is pending again, unless the user
+    vouches for it with reuse_older_code; then the same experiment's file is reported as `cached, older
+    code`, and a point of another experiment still is not."""
+    import sphframe.sweep as sweep_mod
+    from sphframe.sweep import run_point
+
+    s = spec(grid={"integrator.cfl": [0.2, 0.3]}, run=False, metrics=["steps"])
+    points = expand(s)
+    prepare(points, s, ROOT)
+    runs = tmp_path / "sw" / "runs"
+    assert run_point(points[0].experiment.model_dump(mode="json"), str(runs / f"{points[0].key}.h5"), 1)["status"] == "done"
+    now = run_sweep(s, tmp_path / "sw", log=lambda *a: None)
+    assert [r["source"] for r in now.rows] == ["cached", ""] and float(now.rows[0]["steps"]) > 0
+
+    monkeypatch.setattr(sweep_mod, "_file_digest", lambda paths: "an edited physics file")
+    edited = run_sweep(s, tmp_path / "sw", log=lambda *a: None)
+    assert [r["status"] for r in edited.rows] == ["pending", "pending"]
+    reused = run_sweep(s.model_copy(update={"reuse_older_code": True}), tmp_path / "sw", log=lambda *a: None)
+    assert [r["source"] for r in reused.rows] == ["cached, older code", ""]
+    assert reused.rows[0]["key"] == points[0].key and reused.rows[0]["steps"] == now.rows[0]["steps"]
+    assert reused.rows[1]["status"] == "pending" and reused.counts["cached"] == 1
+
+
+def test_gauge_harmonic_is_the_steady_height_after_a_front_that_gauge_height_would_count():
+    """A regular wave whose first periods at the gauge are a growing front: gauge_height over waves
+    2-4 reads the front, gauge_harmonic over the last periods reads the steady height; the period comes
+    from the wavemaker; a window outside the record is a reason, not a number."""
+    from sphframe.analysis.run import ProbeRecord, RunFile
+    from sphframe.interfaces import MetricUnavailable
+    from sphframe.sweep import build_metrics
+
+    T, H = 0.6, 0.01
+    t = np.arange(0.0, 8.0, T / 37)
+    envelope = np.clip((t - 1.0) / (4 * T), 0.0, 1.0)  # a front arriving at 1 s, full height 4 periods later
+    eta = 0.5 * H * envelope * np.sin(2 * np.pi * t / T) + 0.0004 * np.sin(6 * np.pi * t / T)  # and a harmonic
+    probe = ProbeRecord("g", "gauge", ["time", "eta_x1"], ["s", "m"], {}, np.c_[t, eta])
+    run = RunFile(path=None, attrs={}, experiment={"wavemakers": [{"type": "piston", "period": T}]}, meta={},
+                  probes={"g": probe})
+    steady, front, early, outside = build_metrics([
+        {"type": "gauge_harmonic", "column": "eta_x1"}, {"type": "gauge_height", "column": "eta_x1", "n1": 2, "n2": 4},
+        {"type": "gauge_harmonic", "column": "eta_x1", "t_end": 2.5, "n_periods": 2, "name": "early"},
+        {"type": "gauge_harmonic", "column": "eta_x1", "t_end": 9.0, "name": "outside"}])
+    assert steady.evaluate(run) == pytest.approx(H, rel=1e-6)
+    assert front.evaluate(run) < 0.8 * H
+    assert early.evaluate(run) < 0.5 * H
+    with pytest.raises(MetricUnavailable, match="not inside the record"):
+        outside.compute(run)
+    run.experiment = {"wavemakers": [{"type": "irregular_piston"}]}
+    with pytest.raises(MetricUnavailable, match="period"):
+        steady.compute(run)
