@@ -600,6 +600,20 @@ def test_generation_flume_gauges_stop_short_of_the_sponge_and_the_run_covers_the
     assert exp.time.end == pytest.approx(ig.end_time())
 
 
+def test_generation_flume_as_an_experiment_file_for_sweeps(tmp_path):
+    """--write-experiment: the script's flume as YAML, the same experiment as the script runs."""
+    ig = _generation_script()
+    ig.RESOLUTION, ig.DX, ig.FLAT = 7.0, ig.HM0 / 7.0, 3.6
+    ig.write_experiment(tmp_path / "flume.yaml")
+    exp = load_experiment(tmp_path / "flume.yaml")
+    script = ig.experiment(tmp_path / "x.h5")
+    assert exp.dx == pytest.approx(ig.DX) and exp.time.end == pytest.approx(ig.end_time())
+    assert exp.probes[0].x == pytest.approx(script.probes[0].x) and len(exp.probes[0].x) == 5
+    assert exp.wavemakers[0].hm0 == ig.HM0 and exp.terms[0].x_start == pytest.approx(2.7 * ig.LP)
+    assert exp.output.snapshots is False
+    assert exp.model_dump(exclude={"output"}) == script.model_dump(exclude={"output"})
+
+
 @pytest.mark.validation
 def test_irregular_sea_reaches_the_target_hm0_one_wavelength_from_the_paddle(tmp_path):
     ig = _generation_script()

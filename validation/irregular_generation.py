@@ -182,17 +182,56 @@ def band_ratios(t, eta, c, t0):
     return out
 
 
-def analyse():
-    data = np.loadtxt(results_dir() / "record.csv", delimiter=",", skiprows=1)
+def analyse(folder=None, with_figure=True):
+    """summary.csv (and the figure) from folder/record.csv (default results_dir())."""
+    folder = Path(folder) if folder is not None else results_dir()
+    data = np.loadtxt(folder / "record.csv", delimiter=",", skiprows=1)
     t = data[:, 0]
     rows = summarise(t, data)
     for r in rows:
         print(r)
-    with open(results_dir() / "summary.csv", "w", newline="") as fh:
+    with open(folder / "summary.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    figure(t, data)
+    if with_figure:
+        figure(t, data)
+
+
+def write_experiment(path):
+    """This flume as an experiment file (YAML), for `sphframe sweep` (methods, dx) and `sphframe run`."""
+    import yaml
+
+    exp = experiment("irregular_generation.h5").model_dump(mode="json", exclude_unset=True)
+    exp["output"] = {"snapshots": False}
+    head = (f"# validation/irregular_generation.py's flume at Hm0/dx = {RESOLUTION:g}, flat {FLAT:g} Lp, written by\n"
+            f"#   python validation/irregular_generation.py --resolution {RESOLUTION:g} --flume {FLAT:g} "
+            f"--write-experiment {path}\n"
+            "# Sweep it (e.g. --method recommended --method laminar:viscosity.type=laminar --out DIR), then\n"
+            "#   python validation/irregular_generation.py --resolution N --flume L --analyse-run DIR/runs/KEY.h5\n")
+    Path(path).write_text(head + yaml.safe_dump(exp, sort_keys=False))
+    print(f"wrote {path}")
+
+
+def analyse_run(h5):
+    """record.csv and summary.csv beside a finished run file of this flume (a sweep's run), in a folder
+    named after it (runs/KEY.h5 -> runs/KEY/)."""
+    from sphframe.output import read_probe
+
+    h5 = Path(h5)
+    cols, g = read_probe(h5, "g")
+    want = [f"eta_x{f * LP:.4g}" for f in gauges()]
+    if len(cols) != len(gauges()) + 1:
+        raise SystemExit(f"{h5}: its gauge has {len(cols) - 1} columns, this flume {len(gauges())} "
+                         f"({', '.join(want)}): give the --resolution and --flume it was written with")
+    folder = h5.with_suffix("")
+    folder.mkdir(exist_ok=True)
+    with open(folder / "record.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["t"] + [f"eta_{f:g}Lp" for f in gauges()])
+        for row in np.asarray(g):
+            w.writerow([f"{v:.7g}" for v in row])
+    analyse(folder, with_figure=False)
 
 
 def summarise(t, data):
@@ -262,6 +301,10 @@ def main():
     ap.add_argument("--flume", type=float, default=2.6,
                     help="length of the flat (peak wavelengths), the last 0.9 of it the sponge; gauges every 0.5 Lp "
                          "up to 0.2 Lp before the sponge; another value than 2.6 writes to irregular_generation_L<value>/")
+    ap.add_argument("--write-experiment", metavar="PATH", help="write this flume as an experiment file (YAML) for "
+                    "`sphframe sweep`, and stop")
+    ap.add_argument("--analyse-run", metavar="H5", help="record.csv and summary.csv of a finished run file of this "
+                    "flume (a sweep's runs/KEY.h5), in runs/KEY/")
     args = ap.parse_args()
     if not args.resolution > 0:
         ap.error(f"--resolution must be positive (Hm0/dx), got {args.resolution:g}")
@@ -270,6 +313,12 @@ def main():
     global DENSITY_DIFFUSION, RESOLUTION, DX, FLAT
     DENSITY_DIFFUSION, FLAT = args.density_diffusion, args.flume
     RESOLUTION, DX = args.resolution, HM0 / args.resolution
+    if args.write_experiment:
+        write_experiment(args.write_experiment)
+    if args.analyse_run:
+        analyse_run(args.analyse_run)
+    if args.write_experiment or args.analyse_run:
+        return
     if not (args.run or args.analyse):
         ap.error("give --run and/or --analyse")
     if args.run:
