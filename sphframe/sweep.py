@@ -231,16 +231,37 @@ def run_key(exp, registry, with_code: bool = True) -> str:
         src = inspect.getsourcefile(module) if module is not None else None
         if src:
             files.append(Path(src))
-    blob = json.dumps({"experiment": data, "versions": versions, **({"code": _file_digest(files)} if with_code else {})},
-                      sort_keys=True, default=str)
+    inputs = _input_digests(exp)
+    blob = json.dumps({"experiment": data, "versions": versions, **({"code": _file_digest(files)} if with_code else {}),
+                       **({"inputs": inputs} if inputs else {})}, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
+def _input_digests(exp) -> dict:
+    """SHA-256 of each file the experiment reads (a wavemaker's signal_file), by the path as written,
+    resolved as the run resolves it (against the experiment file's folder): a new signal in the same
+    file is a new run.  Empty without such files, so those keys are unchanged."""
+    src = getattr(exp, "_source_path", None)
+    out = {}
+    for wm in exp.wavemakers:
+        name = getattr(wm, "signal_file", None)
+        if not name:
+            continue
+        path = Path(name) if Path(name).is_absolute() or src is None else Path(src).parent / name
+        try:
+            out[name] = _file_digest([path])
+        except OSError:
+            out[name] = "unreadable"  # the run itself says why, naming the file
+    return out
+
+
 # ---- one run (on a worker) -----------------------------------------------------------------------
-def run_point(experiment: dict, path: str, threads: int) -> dict:
+def run_point(experiment: dict, path: str, threads: int, source: str | None = None) -> dict:
     """Run one validated experiment (as JSON) into ``path`` (written as ``.partial.h5``, renamed at
-    the end); returns ``{status, message}``.  A ``.partial.h5`` left by a killed run resumes from its
-    checkpoint when it has one (experiments with a ``checkpoint:`` section).  Runs on a Dask worker."""
+    the end); returns ``{status, message}``.  ``source``: the experiment file it came from, against whose
+    folder relative paths in it (a signal_file) resolve, as in ``sphframe run``.  A ``.partial.h5`` left
+    by a killed run resumes from its checkpoint when it has one (experiments with a ``checkpoint:``
+    section).  Runs on a Dask worker."""
     import numba
 
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
@@ -254,6 +275,8 @@ def run_point(experiment: dict, path: str, threads: int) -> dict:
         exp = validate(experiment, f"run {final.stem}")
     except ExperimentError as exc:
         return {"status": "invalid", "message": str(exc)}
+    if source is not None:
+        exp._source_path = Path(source)
     resume = _resumable(exp, partial)
     try:
         sim = Simulation(exp, output_path=partial, overwrite=True)
@@ -406,8 +429,9 @@ def _submit(client, points, runs: Path, threads: int):
     for p in points:
         by_key.setdefault(p.key, []).append(p)
     for key, same in by_key.items():
+        src = getattr(same[0].experiment, "_source_path", None)
         fut = client.submit(run_point, same[0].experiment.model_dump(mode="json"), str(runs / f"{key}.h5"),
-                            threads, key=f"sphframe-run-{key}", pure=False)
+                            threads, str(src) if src is not None else None, key=f"sphframe-run-{key}", pure=False)
         futures[fut] = same
     return futures
 
@@ -468,6 +492,7 @@ def _older_runs(runs: Path, points, retry_failed: bool, registry) -> dict:
     from .analysis.run import RunAnalysisError, read_run
 
     current = {p.key for p in points}
+    source = next((p.experiment._source_path for p in points if p.experiment is not None), None)
     found = {}
     for path in sorted(runs.glob("*.h5")):
         if path.stem in current or path.name.endswith(".partial.h5") or not _is_cached(path, retry_failed):
@@ -476,6 +501,7 @@ def _older_runs(runs: Path, points, retry_failed: bool, registry) -> dict:
             exp = validate(read_run(path).experiment, f"run file {path.name}", registry)
         except (RunAnalysisError, ExperimentError):
             continue
+        exp._source_path = source  # its signal files resolve as the points' do
         found.setdefault(run_key(exp, registry, with_code=False), path)
     return found
 

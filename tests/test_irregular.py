@@ -231,6 +231,34 @@ def test_signal_file_experiment_survives_its_own_dump(tmp_path):
         validate(data, "dumped", None)
 
 
+def test_a_swept_signal_file_resolves_like_sphframe_run_and_its_content_is_in_the_key(tmp_path, monkeypatch):
+    """A relative signal_file resolves against the experiment file's folder in a sweep's worker too
+    (whatever the worker's directory), and a new signal in the same file is a new run key."""
+    from sphframe.sweep import SweepSpec, expand, prepare, run_point
+
+    folder = tmp_path / "case"
+    folder.mkdir()
+    ts = np.linspace(0.0, 2.0, 201)
+    write_signal(folder / "sig.txt", ts, 0.01 * np.sin(2 * np.pi * ts), header="")
+    (folder / "exp.yaml").write_text(
+        "name: filepaddle\ndx: 0.05\ntime: {end: 0.02, output_interval: 0.02}\noutput: {snapshots: false}\n"
+        "scene: [{type: flume, still_water_level: 0.5, segments: [{type: flat, length: 2.0}]}]\n"
+        "wavemakers: [{type: irregular_piston, signal_file: sig.txt}]\n")
+    spec = SweepSpec(experiment=str(folder / "exp.yaml"), grid={"integrator.cfl": [0.2]})
+    (point,) = expand(spec)
+    prepare([point], spec, tmp_path)
+    monkeypatch.chdir(tmp_path)  # not the experiment's folder
+    out = run_point(point.experiment.model_dump(mode="json"), str(tmp_path / "runs" / f"{point.key}.h5"), 1,
+                    str(point.experiment._source_path))
+    assert out["status"] == "done", out
+    lost = run_point(point.experiment.model_dump(mode="json"), str(tmp_path / "other" / "k.h5"), 1)
+    assert lost["status"] == "invalid" and "sig.txt" in lost["message"]  # what the workers did before
+    write_signal(folder / "sig.txt", ts, 0.02 * np.sin(2 * np.pi * ts), header="")
+    (again,) = expand(spec)
+    prepare([again], spec, tmp_path)
+    assert again.key != point.key
+
+
 @pytest.mark.parametrize("content, words", [
     (None, ["cannot read"]),
     ("t, X\n0, 0\n0.1, abc\n", ["line 3", "not two numbers"]),
