@@ -1,5 +1,5 @@
-"""Built-in equation terms: delta-SPH density diffusion, XSPH, Monaghan's (2000) tensile correction
-and a damping zone (sponge).
+"""Built-in equation terms: delta-SPH density diffusion, XSPH, Monaghan's (2000) tensile correction,
+a damping zone (sponge) and particle shifting.
 
 All are ordinary ``term`` plugins (sphframe.interfaces.Term), composed into the pair loop by the
 engine exactly as a third-party term would be.  The experiment fields ``density_diffusion: delta``
@@ -9,6 +9,7 @@ sponge (``{type: sponge, x_start, length, strength}``) are only listed under ``t
 """
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
@@ -227,7 +228,62 @@ class TensileCorrection(Term):
         return TermFunctions(momentum=momentum)
 
 
+class ShiftingConfig(PluginConfig):
+    type: Literal["shifting"] = "shifting"
+    coefficient: float = Field(2.0, gt=0.0, le=10.0, description="A of the shifting velocity -A h |v_a| "
+                               "grad C_a (-); DualSPHysics' ShiftCoef is -2 (its sign convention)")
+    surface_divergence: float | None = Field(
+        None, ge=0.0, le=3.0, description="a particle whose position divergence div r_a is below this "
+        "value is at the free surface and is not shifted (-); default 1.5 in 2D, 2.75 in 3D "
+        "(DualSPHysics' ShiftTFS; a full kernel gives 2 and 3); 0 shifts every particle")
+
+
+class Shifting(Term):
+    """Particle shifting (Lind et al. 2012, J. Comput. Phys. 231, 1499; in the velocity-scaled form of
+    Skillen et al. 2013 that DualSPHysics uses): the advection velocity of a fluid particle gains
+    -A h |v_a| grad C_a, with C_a = sum_b V_b W_ab over fluid and wall neighbours, so particles drift
+    from crowded to sparse places and the particle distribution stays regular instead of following
+    the flow's strain into lines and clumps.  Only positions move (no correction of the fields).  A
+    particle at the free surface, where the kernel is truncated and grad C points into the fluid, is
+    not shifted: there div r_a = -sum_b V_b r_ab . grad_a W_ab is below ``surface_divergence``.
+
+    The term's continuity slot carries div r_a through the pair loop and its finish returns 0 for it:
+    it adds nothing to the density rate."""
+
+    type_name = "shifting"
+    Config = ShiftingConfig
+    rates = ("continuity", "position")  # continuity: the slot that carries div r (adds 0)
+    pairs = "all"
+
+    def build(self, ctx, env):
+        THREE = ctx.dim == 3
+        K = -float(self.config.coefficient) * ctx.h
+        TFS = self.config.surface_divergence
+        TFS = float(TFS if TFS is not None else (2.75 if THREE else 1.5))
+
+        @njit(inline="always")
+        def continuity(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):
+            return -P.vol[j] * F * r2  # div r
+
+        @njit(inline="always")
+        def position(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):
+            c = P.vol[j] * F  # grad C
+            return c * rx, c * ry, c * rz
+
+        @njit(inline="always")
+        def finish(i, div_r, ax, ay, az, gx, gy, gz, P, fields):
+            if div_r < TFS:
+                return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            if THREE:
+                speed = math.sqrt(P.vel[0, i] ** 2 + P.vel[1, i] ** 2 + P.vel[2, i] ** 2)
+                return 0.0, 0.0, 0.0, 0.0, K * speed * gx, K * speed * gy, K * speed * gz
+            speed = math.sqrt(P.vel[0, i] ** 2 + P.vel[1, i] ** 2)
+            return 0.0, 0.0, 0.0, 0.0, K * speed * gx, K * speed * gy, 0.0
+
+        return TermFunctions(continuity=continuity, position=position, finish=finish)
+
+
 @hookimpl
 def sphframe_register(registry):
-    for cls in (DensityDiffusion, XSPH, TensileCorrection, Sponge):
+    for cls in (DensityDiffusion, XSPH, TensileCorrection, Sponge, Shifting):
         registry.register(cls)
