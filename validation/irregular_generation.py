@@ -214,8 +214,8 @@ def write_experiment(path):
 
 
 def analyse_run(h5):
-    """record.csv and summary.csv beside a finished run file of this flume (a sweep's run), in a folder
-    named after it (runs/KEY.h5 -> runs/KEY/)."""
+    """record.csv and summary.csv of a finished run file of this flume, in a folder named after it: a
+    sweep's OUT/runs/KEY.h5 gives OUT/KEY/ (runs/ itself is not kept in git), another file F.h5 gives F/."""
     from sphframe.output import read_probe
 
     h5 = Path(h5)
@@ -224,7 +224,7 @@ def analyse_run(h5):
     if len(cols) != len(gauges()) + 1:
         raise SystemExit(f"{h5}: its gauge has {len(cols) - 1} columns, this flume {len(gauges())} "
                          f"({', '.join(want)}): give the --resolution and --flume it was written with")
-    folder = h5.with_suffix("")
+    folder = h5.parent.parent / h5.stem if h5.parent.name == "runs" else h5.with_suffix("")
     folder.mkdir(exist_ok=True)
     with open(folder / "record.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -304,7 +304,7 @@ def main():
     ap.add_argument("--write-experiment", metavar="PATH", help="write this flume as an experiment file (YAML) for "
                     "`sphframe sweep`, and stop")
     ap.add_argument("--analyse-run", metavar="H5", help="record.csv and summary.csv of a finished run file of this "
-                    "flume (a sweep's runs/KEY.h5), in runs/KEY/")
+                    "flume (a sweep's OUT/runs/KEY.h5), in OUT/KEY/")
     args = ap.parse_args()
     if not args.resolution > 0:
         ap.error(f"--resolution must be positive (Hm0/dx), got {args.resolution:g}")
