@@ -234,8 +234,9 @@ class ShiftingConfig(PluginConfig):
                                "grad C_a (-); DualSPHysics' ShiftCoef is -2 (its sign convention)")
     surface_divergence: float | None = Field(
         None, ge=0.0, le=3.0, description="a particle whose position divergence div r_a is below this "
-        "value is at the free surface and is not shifted (-); default 1.5 in 2D, 2.75 in 3D "
-        "(DualSPHysics' ShiftTFS; a full kernel gives 2 and 3); 0 shifts every particle")
+        "value is at the free surface and is not shifted (-); default 1.9 in 2D (the top two layers: "
+        "DualSPHysics' 1.5 lets the second push into the first, docs/irregular.md), 2.75 in 3D "
+        "(DualSPHysics' ShiftTFS); a full kernel gives 2 and 3; 0 shifts every particle")
 
 
 class Shifting(Term):
@@ -259,7 +260,7 @@ class Shifting(Term):
         THREE = ctx.dim == 3
         K = -float(self.config.coefficient) * ctx.h
         TFS = self.config.surface_divergence
-        TFS = float(TFS if TFS is not None else (2.75 if THREE else 1.5))
+        TFS = float(TFS if TFS is not None else (2.75 if THREE else 1.9))
 
         @njit(inline="always")
         def continuity(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):

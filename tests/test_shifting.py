@@ -22,7 +22,7 @@ def _sim(terms):
 
 @pytest.fixture(scope="module")
 def shifted():
-    return _sim([{"type": "shifting", "surface_divergence": 1.9}])
+    return _sim([{"type": "shifting"}])  # the 2D default: 1.9
 
 
 def _shift(sim, speed=1.0, displace=None):
