@@ -142,10 +142,26 @@ SigmaOverMu = _variant(_Overtopping, _OvertoppingConfig, "sigma_over_mu", "Coeff
 
 
 # ---- probes --------------------------------------------------------------------------------------
-class GaugeHeightConfig(MetricConfig):
-    type: Literal["gauge_height"] = "gauge_height"
+class _GaugeColumnConfig(MetricConfig):
     column: str = Field(description="the gauge's column, e.g. eta_x6 (m)")
     probe: str | None = Field(None, description="probe holding the column; default the one that has it")
+
+
+def _gauge_record(run, c):
+    """(probe name, t, eta) of gauge column ``c.column`` (in probe ``c.probe`` or the one that has it),
+    its finite samples only."""
+    probes = [run.probes[c.probe]] if c.probe in run.probes else [
+        p for p in run.probes.values() if c.column in p.columns]
+    if not probes or c.column not in probes[0].columns:
+        raise MetricUnavailable(f"no gauge column {c.column!r} in the run")
+    pr = probes[0]
+    eta = pr.column(c.column)
+    ok = np.isfinite(eta)
+    return pr.name, pr.t[ok], eta[ok]
+
+
+class GaugeHeightConfig(_GaugeColumnConfig):
+    type: Literal["gauge_height"] = "gauge_height"
     n1: int = Field(2, ge=1, description="first wave of the mean (1-based) (-)")
     n2: int = Field(6, ge=1, description="last wave of the mean (inclusive) (-)")
 
@@ -162,15 +178,9 @@ class GaugeHeight(Metric):
         from sphframe.analysis.run import _analyse_gauge
 
         c = self.config
-        probes = [run.probes[c.probe]] if c.probe in run.probes else [
-            p for p in run.probes.values() if c.column in p.columns]
-        if not probes or c.column not in probes[0].columns:
-            raise MetricUnavailable(f"no gauge column {c.column!r} in the run")
-        pr = probes[0]
-        eta = pr.column(c.column)
-        ok = np.isfinite(eta)
+        name, t, eta = _gauge_record(run, c)
         try:
-            g = _analyse_gauge(pr.name, c.column, pr.t[ok], eta[ok], c.n1, c.n2, None, 1)
+            g = _analyse_gauge(name, c.column, t, eta, c.n1, c.n2, None, 1)
         except ValueError as exc:
             raise MetricUnavailable(f"gauge {c.column}: {exc}") from None
         if not np.isfinite(g.mean_height):
@@ -178,10 +188,8 @@ class GaugeHeight(Metric):
         return g.mean_height
 
 
-class GaugeHarmonicConfig(MetricConfig):
+class GaugeHarmonicConfig(_GaugeColumnConfig):
     type: Literal["gauge_harmonic"] = "gauge_harmonic"
-    column: str = Field(description="the gauge's column, e.g. eta_x6 (m)")
-    probe: str | None = Field(None, description="probe holding the column; default the one that has it")
     period: float | None = Field(None, gt=0.0, description="the wave period fitted (s); default the first "
                                  "wavemaker's period")
     n_periods: int = Field(3, ge=1, description="length of the fitted window in periods (-)")
@@ -202,25 +210,20 @@ class GaugeHarmonic(Metric):
         from sphframe.analysis.waves import harmonic_amplitudes
 
         c = self.config
-        probes = [run.probes[c.probe]] if c.probe in run.probes else [
-            p for p in run.probes.values() if c.column in p.columns]
-        if not probes or c.column not in probes[0].columns:
-            raise MetricUnavailable(f"no gauge column {c.column!r} in the run")
+        _, t, eta = _gauge_record(run, c)
         period = c.period
         if period is None:
             makers = run.experiment.get("wavemakers") or [{}]
             period = makers[0].get("period")
             if not period:
                 raise MetricUnavailable("the first wavemaker has no period: give `period:` (s)")
-        t, eta = probes[0].t, probes[0].column(c.column)
-        ok = np.isfinite(eta)
-        end = c.t_end if c.t_end is not None else float(t[ok][-1])
+        end = c.t_end if c.t_end is not None else float(t[-1])
         start = end - c.n_periods * period
-        if start < float(t[ok][0]) or end > float(t[ok][-1]) + 1e-9:
+        if start < float(t[0]) or end > float(t[-1]) + 1e-9:
             raise MetricUnavailable(f"gauge {c.column}: the window {start:.4g}-{end:.4g} s is not inside the record "
-                                    f"{t[ok][0]:.4g}-{t[ok][-1]:.4g} s")
+                                    f"{t[0]:.4g}-{t[-1]:.4g} s")
         # the last sample may sit a hair before the window's end: fit over the samples in [start, end]
-        res = harmonic_amplitudes(t[ok], eta[ok], period, 1, t_start=start - 1e-9, n_periods=c.n_periods)
+        res = harmonic_amplitudes(t, eta, period, 1, t_start=start - 1e-9, n_periods=c.n_periods)
         return 2.0 * float(res.amplitudes[0])
 
 
