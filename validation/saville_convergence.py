@@ -1,19 +1,27 @@
 """Saville convergence table: the paper's Table 2 beside sphframe's values per configuration and dx.
 
-    python validation/saville_convergence.py validation/results/saville_convergence [--csv OUT.csv]
+    python validation/saville_convergence.py validation/results/saville_convergence \
+        validation/results/saville_c4:4 validation/results/saville_c4_50s:4 \
+        validation/results/saville_c4_dx0.1:4 validation/results/saville_c1_dx0.05:1 [--csv OUT.csv]
 
-Reads the sweep folder of ``sphframe converge validation/saville_convergence.yaml ...``
-(``results.csv``, ``convergence_summary.csv``), writes ``validation/results/saville_convergence.csv``
+Reads the ``results.csv`` of each sweep folder (``sphframe converge validation/saville_convergence.yaml``
+or ``sphframe sweep examples/saville_1to3.yaml --grid dx=...``); ``FOLDER:CONFIG`` names the
+configuration of a folder whose rows have no ``config`` column.  A later folder's row replaces an
+earlier one of the same configuration, method and dx.  Writes ``validation/results/saville_convergence.csv``
 (columns config, method, dx, particles, mu, sigma, wall_s, threads, then sigma_over_mu, gauge H at
-6 m, n_lost, status) and prints a markdown table for docs/validation.md: mu x 1e3, sigma x 1e3,
-sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m) and the
-extrapolated mu with its GCI band where three levels have completed.
+6 m, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
+sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m); then, per
+configuration with three levels or more, the GCI of every consecutive triple of levels
+(``sphframe.convergence.convergence_table``, the finest first).
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import math
 from pathlib import Path
+
+from sphframe.convergence import convergence_table
 
 ROOT = Path(__file__).resolve().parents[1]
 # Didier & Neves (2010), Table 2: SPHysics at dx = 0.05 m; mu and sigma x 1e3, sigma/mu in %
@@ -32,40 +40,73 @@ def num(v):
         return float("nan")
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("folder", type=Path)
-    ap.add_argument("--csv", type=Path, default=ROOT / "validation" / "results" / "saville_convergence.csv")
-    a = ap.parse_args()
-    rows = [r for r in read(a.folder / "results.csv") if r["status"] != "pending"]
-    out = [dict(config=r["config"], method=r.get("method", ""), dx=r["dx"], particles=r["particles"],
-                mu=r["mu"], sigma=r["sigma"], wall_s=r["wall_s"], threads=r["threads"],
-                sigma_over_mu=r["sigma_over_mu"], gauge_H_6m=r["gauge_height"], n_lost=r["n_lost"],
-                status=r["status"]) for r in rows]
-    with open(a.csv, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(out[0]))
-        w.writeheader()
-        w.writerows(out)
-    summary = {(s["config"], s.get("method", "")): s for s in read(a.folder / "convergence_summary.csv")
-               if s["metric"] == "mu"}
+def folder_rows(spec: str) -> list[dict]:
+    """The finished rows of one sweep folder, ``FOLDER`` or ``FOLDER:CONFIG``, in the CSV's columns."""
+    folder, _, config = spec.partition(":")
+    out = []
+    for r in read(Path(folder) / "results.csv"):
+        if r["status"] == "pending":
+            continue
+        sigma = num(r["sigma"])
+        mu = num(r["mu"])
+        som = r.get("sigma_over_mu") or (sigma / mu if mu else float("nan"))
+        out.append(dict(config=r.get("config") or config, method=r.get("method", ""), dx=r["dx"],
+                        particles=r["particles"], mu=r["mu"], sigma=r["sigma"], wall_s=r["wall_s"],
+                        threads=r["threads"], sigma_over_mu=som, gauge_H_6m=r["gauge_height"],
+                        n_lost=r["n_lost"], status=r["status"], folder=Path(folder).name))
+        if not out[-1]["config"]:
+            raise SystemExit(f"{folder}: its rows have no config column; name it as {folder}:CONFIG")
+    return out
+
+
+def merged(specs) -> list[dict]:
+    rows = {}
+    for spec in specs:
+        for r in folder_rows(spec):
+            rows[(r["config"], r["method"], num(r["dx"]))] = r
+    return [rows[k] for k in sorted(rows, key=lambda k: (k[0], k[1], -k[2]))]
+
+
+def print_levels(out):
     print("| config | method | dx (m) | particles | mu x1e3 | sigma x1e3 | sigma/mu | H at 6 m (m) | "
           "mu / paper | wall (s, threads) |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in out:
         mu, sig = num(r["mu"]), num(r["sigma"])
-        p_mu = PAPER[r["config"]][0]
         print(f"| {r['config']} | {r['method']} | {num(r['dx']):g} | {r['particles']} | {1e3 * mu:.1f} | "
               f"{1e3 * sig:.1f} | {num(r['sigma_over_mu']):.2f} | {num(r['gauge_H_6m']):.2f} | "
-              f"{1e3 * mu / p_mu:.2f} | {num(r['wall_s']):.0f} ({r['threads']}) |")
-    print("\n| config | paper mu / sigma / sigma/mu (x1e3, x1e3, %) | sequence | p | mu extrapolated x1e3 | "
-          "GCI band x1e3 | extrapolated / paper |")
-    print("|---|---|---|---|---|---|---|")
-    for (config, method), s in sorted(summary.items()):
-        p = PAPER[config]
-        ext = num(s.get("phi_ext"))
-        print(f"| {config} ({method}) | {p[0]} / {p[1]} / {p[2]} | {s.get('kind', s.get('note', ''))} | "
-              f"{num(s.get('p')):.2f} | {1e3 * ext:.1f} | {1e3 * num(s.get('band')):.1f} | "
-              f"{1e3 * ext / p[0]:.2f} |")
+              f"{1e3 * mu / PAPER[r['config']][0]:.2f} | {num(r['wall_s']):.0f} ({r['threads']}) |")
+
+
+def print_gci(out):
+    print("\n| config | paper mu (x1e3) | levels dx (m) | sequence | p | mu extrapolated x1e3 | "
+          "GCI_fine | band x1e3 | extrapolated / paper |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for config, method in sorted({(r["config"], r["method"]) for r in out}):
+        lv = [(num(r["dx"]), num(r["mu"])) for r in out
+              if (r["config"], r["method"]) == (config, method) and math.isfinite(num(r["mu"]))]
+        if len(lv) < 3:
+            continue
+        table = convergence_table([h for h, _ in lv], [m for _, m in lv])
+        paper = PAPER[config][0]
+        for t in table.triples:
+            print(f"| {config} ({method}) | {paper} | {' / '.join(f'{h:g}' for h in t.h)} | {t.kind} | "
+                  f"{t.p:.2f} | {1e3 * t.phi_ext:.1f} | {100 * t.gci_fine:.1f} % | {1e3 * t.band:.1f} | "
+                  f"{1e3 * t.phi_ext / paper:.2f} |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("folders", nargs="+", help="sweep folders, FOLDER or FOLDER:CONFIG")
+    ap.add_argument("--csv", type=Path, default=ROOT / "validation" / "results" / "saville_convergence.csv")
+    a = ap.parse_args()
+    out = merged(a.folders)
+    with open(a.csv, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(out[0]))
+        w.writeheader()
+        w.writerows(out)
+    print_levels(out)
+    print_gci(out)
     print(f"\nwritten {a.csv}")
 
 
