@@ -1,5 +1,5 @@
 """Built-in equation terms: delta-SPH density diffusion, XSPH, Monaghan's (2000) tensile correction,
-a damping zone (sponge) and particle shifting.
+a damping zone (sponge), particle shifting and the kernel gradient correction.
 
 All are ordinary ``term`` plugins (sphframe.interfaces.Term), composed into the pair loop by the
 engine exactly as a third-party term would be.  The experiment fields ``density_diffusion: delta``
@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
-from sphframe.interfaces import PluginConfig, Term, TermFunctions
+from sphframe.interfaces import FieldSpec, PluginConfig, PrePass, Term, TermFunctions
 from sphframe.registry import hookimpl
 
 
@@ -284,7 +284,95 @@ class Shifting(Term):
         return TermFunctions(continuity=continuity, position=position, finish=finish)
 
 
+class KernelCorrectionConfig(PluginConfig):
+    type: Literal["kernel_correction"] = "kernel_correction"
+    surface_divergence: float | None = Field(
+        None, ge=0.0, le=3.0, description="a fluid particle whose position divergence div r_a = trace "
+        "M_a is below this value is at the free surface and keeps the uncorrected gradient (-); default "
+        "1.5 in 2D, 2.25 in 3D (a full kernel gives 2 and 3)")
+    walls: bool = Field(True, description="count wall and paddle particles in M_a and correct the "
+                        "fluid-wall pressure pairs: true with dynamic boundaries (their particles carry "
+                        "pressure), false with repulsive walls (their force is not a kernel gradient)")
+
+
+class KernelCorrection(Term):
+    """Kernel gradient correction of the pressure force (Bonet & Lok 1999, Comput. Methods Appl.
+    Mech. Eng. 180, 97; the renormalisation SPHysics offers as its kernel correction): the gradient
+    grad_a W_ab in the pressure term becomes L_ab grad_a W_ab, L_ab = (L_a + L_b)/2, L_a = M_a^-1 with
+    M_a = sum_b V_b (r_b - r_a) (x) grad_a W_ab, so that the corrected gradient of a linear field is
+    exact on a disordered (or sheared) particle set; the symmetric L_ab keeps the force antisymmetric,
+    so momentum is conserved.  A pre-pass stores L_a - I (symmetric: 3 components in 2D, 6 in 3D; 0
+    for walls and for particles at the free surface, where M_a is truncated); the pair function adds
+    -m_b (p_a/rho_a^2 + p_b/rho_b^2) (L_ab - I) grad_a W_ab to the engine's uncorrected pressure term."""
+
+    type_name = "kernel_correction"
+    Config = KernelCorrectionConfig
+    rates = ("momentum",)
+
+    @property
+    def pairs(self):
+        return "all" if self.config.walls else "fluid"
+
+    def fields(self, dim):
+        return (FieldSpec("kernel_correction", 6 if dim == 3 else 3, save=False),)
+
+    def build(self, ctx, env):
+        THREE = ctx.dim == 3
+        TFS = self.config.surface_divergence
+        TFS = float(TFS if TFS is not None else (2.25 if THREE else 1.5))
+        R = env.rows["kernel_correction"]
+
+        @njit(inline="always")
+        def pre_pair(acc, i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):
+            c = -P.vol[j] * F  # M = -sum V F r (x) r
+            return (acc[0] + c * rx * rx, acc[1] + c * rx * ry, acc[2] + c * ry * ry,
+                    acc[3] + c * rx * rz, acc[4] + c * ry * rz, acc[5] + c * rz * rz)
+
+        @njit(inline="always")
+        def pre_store(i, acc, P, fields):
+            m00, m01, m11, m02, m12, m22 = acc
+            if THREE:
+                c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
+                det = m00 * c00 + m01 * c01 + m02 * c02
+                ok = m00 + m11 + m22 >= TFS and det > 1e-3
+                if ok:
+                    inv = 1.0 / det
+                    fields[R, i] = c00 * inv - 1.0
+                    fields[R + 1, i] = c01 * inv
+                    fields[R + 2, i] = (m00 * m22 - m02 * m02) * inv - 1.0
+                    fields[R + 3, i] = c02 * inv
+                    fields[R + 4, i] = (m01 * m02 - m00 * m12) * inv
+                    fields[R + 5, i] = (m00 * m11 - m01 * m01) * inv - 1.0
+                else:
+                    for c in range(6):
+                        fields[R + c, i] = 0.0
+                return
+            det = m00 * m11 - m01 * m01
+            if m00 + m11 >= TFS and det > 1e-3:
+                fields[R, i] = m11 / det - 1.0
+                fields[R + 1, i] = -m01 / det
+                fields[R + 2, i] = m00 / det - 1.0
+            else:
+                fields[R, i] = fields[R + 1, i] = fields[R + 2, i] = 0.0
+
+        @njit(inline="always")
+        def momentum(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):
+            c = -0.5 * m_j * (P.press[i] / (rho_i * rho_i) + P.press[j] / (rho_j * rho_j)) * F
+            a00 = fields[R, i] + fields[R, j]
+            a01 = fields[R + 1, i] + fields[R + 1, j]
+            a11 = fields[R + 2, i] + fields[R + 2, j]
+            if THREE:
+                a02 = fields[R + 3, i] + fields[R + 3, j]
+                a12 = fields[R + 4, i] + fields[R + 4, j]
+                a22 = fields[R + 5, i] + fields[R + 5, j]
+                return (c * (a00 * rx + a01 * ry + a02 * rz), c * (a01 * rx + a11 * ry + a12 * rz),
+                        c * (a02 * rx + a12 * ry + a22 * rz))
+            return c * (a00 * rx + a01 * ry), c * (a01 * rx + a11 * ry), 0.0
+
+        return TermFunctions(momentum=momentum, prepass=PrePass(init=(0.0,) * 6, pair=pre_pair, store=pre_store))
+
+
 @hookimpl
 def sphframe_register(registry):
-    for cls in (DensityDiffusion, XSPH, TensileCorrection, Sponge, Shifting):
+    for cls in (DensityDiffusion, XSPH, TensileCorrection, Sponge, Shifting, KernelCorrection):
         registry.register(cls)
