@@ -188,10 +188,11 @@ class OutputWriter:
         for k, v in values.items():
             g.attrs[k] = v
 
-    def resume_at(self, n_snapshots: int, probe_rows: dict[str, int]):
+    def resume_at(self, n_snapshots: int, probe_rows: dict[str, int], threads: int | None = None):
         """Continue the file from a checkpoint taken when it held ``n_snapshots`` snapshots and
         ``probe_rows[name]`` rows of each probe: what was written after it goes, so that nothing is
-        written twice."""
+        written twice.  ``threads``: this segment's numba threads, appended to the attribute
+        ``threads_by_segment`` (the first segment's count is the header's ``threads``)."""
         snaps = self.f["snapshots"]
         for key in list(snaps):
             if int(key) >= n_snapshots:
@@ -205,6 +206,9 @@ class OutputWriter:
         self.f.attrs["status"] = "running"
         self.f.attrs["message"] = ""
         self.f.attrs["resumes"] = int(self.f.attrs.get("resumes", 0)) + 1
+        if threads is not None:
+            before = str(self.f.attrs.get("threads_by_segment", self.f.attrs.get("threads", "")))
+            self.f.attrs["threads_by_segment"] = f"{before},{int(threads)}" if before else str(int(threads))
         self.f.flush()
 
     # ---- data ------------------------------------------------------------------------------------

@@ -660,7 +660,7 @@ class Simulation:
             ckpt = check_resume(exp, path)
             saved = load_checkpoint(self, ckpt)
             self.writer = OutputWriter(path, resume=True)
-            self.writer.resume_at(saved["n_snapshots"], saved["probe_rows"])
+            self.writer.resume_at(saved["n_snapshots"], saved["probe_rows"], numba.get_num_threads())
         else:
             if write:
                 overwrite = exp.output.overwrite if self._overwrite is None else self._overwrite

@@ -353,6 +353,9 @@ def describe_run(path: Path, metrics) -> dict:
            "particles": a.get("n_particles"), "fluid": a.get("n_fluid"), "steps": a.get("steps"),
            "threads": a.get("threads")}
     notes = []
+    by_segment = str(a.get("threads_by_segment", ""))
+    if len(set(by_segment.split(","))) > 1:
+        notes.append(f"threads by resumed segment: {by_segment}")
     for m in metrics:
         try:
             row[m.name] = m.evaluate(run)

@@ -3,16 +3,19 @@ compilation of one loop in two workers (loopback only: LocalClusters of 2 worker
 import csv
 import os
 import random
+import shutil
 import signal
 import threading
 import time
 
+import numba
 import numpy as np
 import pytest
 
 from conftest import ROOT
 from sphframe.config import ExperimentError
-from sphframe.sweep import SweepSpec, _Cluster, _outcome, expand, parse_axis, parse_metric, prepare, run_sweep
+from sphframe.sweep import (SweepSpec, _Cluster, _outcome, describe_run, expand, parse_axis, parse_metric, prepare,
+                            run_sweep)
 
 DAM = str(ROOT / "examples" / "dam_break_2d.yaml")
 TINY = ["dx=0.0073", "time.end=0.03", "time.output_interval=0.03"]  # 800 fluid particles, ~0.5 s a run
@@ -223,6 +226,7 @@ def test_run_point_resumes_a_partial_run_from_its_checkpoint(tmp_path):
     assert run_point(data, str(tmp_path / "a" / "k.h5"), 1)["status"] == "done"
     (tmp_path / "b").mkdir()
     partial = tmp_path / "b" / "k.partial.h5"
+    n_cut = numba.get_num_threads()
     with pytest.raises(RuntimeError):
         Cut(validate(data), output_path=partial).run()
     assert checkpoint_path(partial).exists()
@@ -231,8 +235,15 @@ def test_run_point_resumes_a_partial_run_from_its_checkpoint(tmp_path):
     assert "k.h5:/snapshots/000001/pos" in (tmp_path / "b" / "k.xdmf").read_text()
     with h5py.File(tmp_path / "a" / "k.h5") as a, h5py.File(tmp_path / "b" / "k.h5") as b:
         assert b.attrs["resumes"] == 1 and b.attrs["status"] == a.attrs["status"] == "completed"
+        assert b.attrs["threads"] == n_cut and b.attrs["threads_by_segment"] == f"{n_cut},1"
         assert np.array_equal(a["snapshots/000001/pos"][...], b["snapshots/000001/pos"][...])
         assert np.array_equal(a["probes/front"][...], b["probes/front"][...])
+    # a run resumed on another thread count says so in its row's notes
+    shutil.copy(tmp_path / "b" / "k.h5", tmp_path / "mixed.h5")
+    with h5py.File(tmp_path / "mixed.h5", "a") as f:
+        f.attrs["threads"], f.attrs["threads_by_segment"] = 1, "1,2"
+    assert "threads by resumed segment: 1,2" in describe_run(tmp_path / "mixed.h5", [])["notes"]
+    assert "threads" not in describe_run(tmp_path / "a" / "k.h5", [])["notes"]
     # without a checkpoint section the leftover partial file is replaced by a fresh run
     plain = prepare_one(TINY)
     (tmp_path / "c").mkdir()
