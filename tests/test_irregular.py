@@ -654,3 +654,19 @@ def test_irregular_sea_reaches_the_target_hm0_one_wavelength_from_the_paddle(tmp
     one = rows[1.0]
     assert abs(one["measured_over_target"] - 1.0) <= 0.10, one
     assert abs(one["Tp_measured"] / ig.TP - 1.0) <= 0.05, one
+
+
+@pytest.mark.validation
+def test_irregular_sea_with_kernel_correction_reaches_the_target_hm0_one_to_two_wavelengths_out(tmp_path):
+    """Hm0/dx = 10 with the term kernel_correction (about 45 min on 2 threads): the gauges at 1 and
+    1.5 Lp measure Hm0 within 10 % of the target (docs/irregular.md: 0.922 and 0.926 on 2026-12-21)."""
+    ig = _generation_script()
+    ig.KERNEL_CORRECTION = True
+    assert any(t["type"] == "kernel_correction" for t in ig.experiment(tmp_path / "x.h5").model_dump()["terms"])
+    ig.run(tmp_path)
+    data = np.loadtxt(tmp_path / "record.csv", delimiter=",", skiprows=1)
+    rows = {r["x_over_Lp"]: r for r in ig.summarise(data[:, 0], data)}
+    print(rows)
+    for x in (1.0, 1.5):
+        assert abs(rows[x]["measured_over_target"] - 1.0) <= 0.10, rows[x]
+        assert abs(rows[x]["Tp_measured"] / ig.TP - 1.0) <= 0.05, rows[x]

@@ -4,6 +4,7 @@
     python validation/irregular_generation.py --analyse                    # table, CSVs, figure
     python validation/irregular_generation.py --run --analyse --resolution 5   # Hm0/dx = 5 (dx = 0.01 m)
     python validation/irregular_generation.py --run --analyse --resolution 5 --flume 3.6   # gauges to 2.5 Lp
+    python validation/irregular_generation.py --run --analyse --kernel-correction   # + the term kernel_correction
 
 Flat flume h = 0.2 m; JONSWAP (gamma 3.3) Hm0 = 0.05 m, Tp = 0.897 s (kp h = 1.2: Lp = 1.047 m,
 Hm0/Lp = 0.048), seed 1, **dx = 0.005 m: Hm0/dx = 10**, h/dx = 40; the recommended physics (Wendland C2,
@@ -48,12 +49,14 @@ ROOT = Path(__file__).resolve().parent
 RESULTS = ROOT / "results" / "irregular_generation"
 FIGURE = ROOT.parent / "docs" / "figures" / "irregular_generation.png"
 DENSITY_DIFFUSION = 0.1  # --density-diffusion: another value writes to results/irregular_generation_dd<value>/
+KERNEL_CORRECTION = False  # --kernel-correction: the pressure force's gradient corrected; writes to ..._kgc/
 
 
 def _suffix():
     return ((f"_r{RESOLUTION:g}" if RESOLUTION != 10.0 else "")
             + (f"_dd{DENSITY_DIFFUSION:g}" if DENSITY_DIFFUSION != 0.1 else "")
-            + (f"_L{FLAT:g}" if FLAT != 2.6 else ""))
+            + (f"_L{FLAT:g}" if FLAT != 2.6 else "")
+            + ("_kgc" if KERNEL_CORRECTION else ""))
 
 
 def sponge_start():
@@ -94,7 +97,7 @@ def experiment(out):
                 "segments": [{"type": "flat", "length": FLAT * LP}]}],
         wavemakers=[wavemaker()],
         terms=[{"type": "sponge", "x_start": sponge_start() * LP, "length": SPONGE_LENGTH * LP,
-                "strength": 10.0, "power": 2.0}],
+                "strength": 10.0, "power": 2.0}] + ([{"type": "kernel_correction"}] if KERNEL_CORRECTION else []),
         kernel={"type": "wendland_c2"}, h_factor=1.1, boundary={"type": "dynamic"},
         density_diffusion=DENSITY_DIFFUSION,
         integrator={"type": "predictor_corrector", "cfl": 0.3},
@@ -281,7 +284,7 @@ def figure(t, data):
     axes[0].legend(loc="upper left", fontsize=8)
     axes[-1].set_xlabel("t (s)")
     fig.suptitle(f"JONSWAP Hm0 = {HM0} m, Tp = {TP:.3f} s, h = {DEPTH} m, dx = {DX} m (Hm0/dx = {HM0 / DX:.0f}), "
-                 f"delta-SPH {DENSITY_DIFFUSION:g}; "
+                 f"delta-SPH {DENSITY_DIFFUSION:g}{', kernel correction' if KERNEL_CORRECTION else ''}; "
                  f"grey: the {WINDOW_TP:g} Tp windows")
     fig.tight_layout()
     FIGURE.parent.mkdir(parents=True, exist_ok=True)
@@ -301,6 +304,8 @@ def main():
     ap.add_argument("--flume", type=float, default=2.6,
                     help="length of the flat (peak wavelengths), the last 0.9 of it the sponge; gauges every 0.5 Lp "
                          "up to 0.2 Lp before the sponge; another value than 2.6 writes to irregular_generation_L<value>/")
+    ap.add_argument("--kernel-correction", action="store_true", help="add the term kernel_correction (the "
+                    "pressure force's kernel gradient corrected, docs/plugins.md); writes to irregular_generation..._kgc/")
     ap.add_argument("--write-experiment", metavar="PATH", help="write this flume as an experiment file (YAML) for "
                     "`sphframe sweep`, and stop")
     ap.add_argument("--analyse-run", metavar="H5", help="record.csv and summary.csv of a finished run file of this "
@@ -310,8 +315,8 @@ def main():
         ap.error(f"--resolution must be positive (Hm0/dx), got {args.resolution:g}")
     if not args.flume >= 1.6:
         ap.error(f"--flume must be at least 1.6 peak wavelengths (a gauge at 0.5 Lp and the sponge), got {args.flume:g}")
-    global DENSITY_DIFFUSION, RESOLUTION, DX, FLAT
-    DENSITY_DIFFUSION, FLAT = args.density_diffusion, args.flume
+    global DENSITY_DIFFUSION, RESOLUTION, DX, FLAT, KERNEL_CORRECTION
+    DENSITY_DIFFUSION, FLAT, KERNEL_CORRECTION = args.density_diffusion, args.flume, args.kernel_correction
     RESOLUTION, DX = args.resolution, HM0 / args.resolution
     if args.write_experiment:
         write_experiment(args.write_experiment)
