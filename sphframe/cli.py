@@ -17,6 +17,7 @@ import traceback
 
 from .config import ExperimentError, load_experiment
 from .sweep import fmt_duration as _fmt_time
+from .study import PRESETS
 
 
 def _progress_printer(stream):
@@ -412,8 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="particles across the column width (dam_break), the depth (still_water) or the "
                     "wave height (saville)")
     st.add_argument("--method", action="append", default=None, metavar="NAME[:PATH=VALUE,...]",
-                    help="a preset (paper, paper_fast, sphysics, dbc, dbc_artificial, dbc_artificial_fast, wendland, "
-                    "symplectic, recommended) or name:overrides; repeat")
+                    help=f"a preset ({', '.join(PRESETS)}) or name:overrides; repeat")
     st.add_argument("--out", "-o", default="study", help="output folder (the runs: <out>/<scene>/runs, cached)")
     st.add_argument("--workers", type=int, default=1, help="runs side by side (default 1: clean timings)")
     st.add_argument("--threads-per-worker", dest="threads_per_worker", type=int, default=1,

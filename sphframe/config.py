@@ -563,10 +563,14 @@ def read_file(path: str | Path) -> dict:
 
 
 def apply_override(data: dict, assignment: str) -> None:
-    """Apply one ``path.to.field=value`` override (value parsed as YAML; list items by index)."""
+    """Apply one ``path.to.field=value`` override (value parsed as YAML; list items by index), or
+    ``path.to.list+=value``: append value's items (a list) or value itself to that list (created
+    if absent), e.g. ``terms+=[{type: kernel_correction}]`` keeps the experiment's own terms."""
     if "=" not in assignment:
         raise ExperimentError(f"--set {assignment!r}: expected path.to.field=value")
     path, raw = assignment.split("=", 1)
+    append = path.endswith("+")
+    path = path[:-1] if append else path
     try:
         value = load_yaml(raw)
     except (yaml.YAMLError, RecursionError) as exc:
@@ -585,16 +589,22 @@ def apply_override(data: dict, assignment: str) -> None:
                 raise ExperimentError(f"--set {path}: {'.'.join(keys[:i]) or 'top'} is a list of "
                                       f"{len(node)} items; {key!r} is not a valid index") from None
             if last:
-                node[idx] = value
+                node[idx] = _appended(node[idx], value, path) if append else value
             else:
                 node = node[idx]
         elif isinstance(node, dict):
             if last:
-                node[key] = value
+                node[key] = _appended(node.get(key, []), value, path) if append else value
             else:
                 node = node.setdefault(key, {})
         else:
             raise ExperimentError(f"--set {path}: {'.'.join(keys[:i])} is a value, not a section")
+
+
+def _appended(current, value, path: str) -> list:
+    if not isinstance(current, list):
+        raise ExperimentError(f"--set {path}+=...: {path} is not a list; use {path}=value")
+    return current + (value if isinstance(value, list) else [value])
 
 
 def validate(data: dict, source: str = "experiment", registry: Registry | None = None):

@@ -356,6 +356,7 @@ SET_CASES = {
     "no assignment": ("dx", "expected path.to.field=value"),
     "index out of range": ("scene.7.lower=[0, 0]", "not a valid index"),
     "into a value": ("dx.x=1", "is a value, not a section"),
+    "append to a value": ("dx+=[0.1]", "dx is not a list"),
 }
 
 

@@ -67,6 +67,17 @@ def test_overrides_are_validated_like_the_file(tmp_path):
         apply_override({"scene": [1]}, "scene.5.x=1")
 
 
+def test_an_appending_override_keeps_the_list_and_adds_to_it():
+    data = {"terms": [{"type": "sponge"}], "scene": [{"x": [1, 2]}]}
+    apply_override(data, "terms+=[{type: kernel_correction}, {type: xsph}]")
+    apply_override(data, "scene.0.x+=3")
+    apply_override(data, "probes+=[{type: energy}]")  # absent: a new list
+    assert data == {"terms": [{"type": "sponge"}, {"type": "kernel_correction"}, {"type": "xsph"}],
+                    "scene": [{"x": [1, 2, 3]}], "probes": [{"type": "energy"}]}
+    with pytest.raises(ExperimentError, match=r"dx\+=\.\.\.: dx is not a list"):
+        apply_override({"dx": 0.1}, "dx+=0.2")
+
+
 def test_python_api_builds_the_same_experiment(tmp_path):
     from sphframe.config import FluidBlock, Tank
 
