@@ -2,7 +2,7 @@
 
     python validation/saville_convergence.py validation/results/saville_convergence \
         validation/results/saville_c4:4 validation/results/saville_c4_50s:4 \
-        validation/results/saville_c4_dx0.1:4 validation/results/saville_c1_dx0.05:1 [--csv OUT.csv]
+        validation/results/saville_c4_dx0.1:4 [--csv OUT.csv]
 
 Reads the ``results.csv`` of each sweep folder (``sphframe converge validation/saville_convergence.yaml``
 or ``sphframe sweep examples/saville_1to3.yaml --grid dx=...``); ``FOLDER:CONFIG`` names the
