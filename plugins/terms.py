@@ -284,6 +284,25 @@ class Shifting(Term):
         return TermFunctions(continuity=continuity, position=position, finish=finish)
 
 
+@njit(inline="always")
+def sym2_inverse(m00, m01, m11):
+    """(det, L00, L01, L11) of the symmetric 2x2 matrix [[m00, m01], [m01, m11]]; L = its inverse."""
+    det = m00 * m11 - m01 * m01
+    if det == 0.0:
+        return det, 0.0, 0.0, 0.0
+    return det, m11 / det, -m01 / det, m00 / det  # divisions: the irregular-flume runs' exact arithmetic
+
+
+@njit(inline="always")
+def sym3_inverse(m00, m01, m11, m02, m12, m22):
+    """(det, L00, L01, L11, L02, L12, L22) of the symmetric 3x3 matrix with those entries (cofactors)."""
+    c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
+    det = m00 * c00 + m01 * c01 + m02 * c02
+    inv = 1.0 / det if det != 0.0 else 0.0
+    return (det, c00 * inv, c01 * inv, (m00 * m22 - m02 * m02) * inv, c02 * inv,
+            (m01 * m02 - m00 * m12) * inv, (m00 * m11 - m01 * m01) * inv)
+
+
 class KernelCorrectionConfig(PluginConfig):
     type: Literal["kernel_correction"] = "kernel_correction"
     surface_divergence: float | None = Field(
@@ -329,31 +348,20 @@ class KernelCorrection(Term):
                     acc[3] + c * rx * rz, acc[4] + c * ry * rz, acc[5] + c * rz * rz)
 
         @njit(inline="always")
-        def pre_store(i, acc, P, fields):
+        def pre_store(i, acc, P, fields):  # L - I in rows (00, 01, 11[, 02, 12, 22]); 0 = not corrected
             m00, m01, m11, m02, m12, m22 = acc
             if THREE:
-                c00, c01, c02 = m11 * m22 - m12 * m12, m02 * m12 - m01 * m22, m01 * m12 - m02 * m11
-                det = m00 * c00 + m01 * c01 + m02 * c02
-                ok = m00 + m11 + m22 >= TFS and det > 1e-3
-                if ok:
-                    inv = 1.0 / det
-                    fields[R, i] = c00 * inv - 1.0
-                    fields[R + 1, i] = c01 * inv
-                    fields[R + 2, i] = (m00 * m22 - m02 * m02) * inv - 1.0
-                    fields[R + 3, i] = c02 * inv
-                    fields[R + 4, i] = (m01 * m02 - m00 * m12) * inv
-                    fields[R + 5, i] = (m00 * m11 - m01 * m01) * inv - 1.0
-                else:
-                    for c in range(6):
-                        fields[R + c, i] = 0.0
-                return
-            det = m00 * m11 - m01 * m01
-            if m00 + m11 >= TFS and det > 1e-3:
-                fields[R, i] = m11 / det - 1.0
-                fields[R + 1, i] = -m01 / det
-                fields[R + 2, i] = m00 / det - 1.0
+                det, l00, l01, l11, l02, l12, l22 = sym3_inverse(m00, m01, m11, m02, m12, m22)
+                keep = m00 + m11 + m22 >= TFS and det > 1e-3
+                fields[R + 3, i] = l02 if keep else 0.0
+                fields[R + 4, i] = l12 if keep else 0.0
+                fields[R + 5, i] = l22 - 1.0 if keep else 0.0
             else:
-                fields[R, i] = fields[R + 1, i] = fields[R + 2, i] = 0.0
+                det, l00, l01, l11 = sym2_inverse(m00, m01, m11)
+                keep = m00 + m11 >= TFS and det > 1e-3
+            fields[R, i] = l00 - 1.0 if keep else 0.0
+            fields[R + 1, i] = l01 if keep else 0.0
+            fields[R + 2, i] = l11 - 1.0 if keep else 0.0
 
         @njit(inline="always")
         def momentum(i, j, rx, ry, rz, r2, r, F, vx, vy, vz, rho_i, rho_j, m_j, P, fields):

@@ -64,11 +64,10 @@ PRESETS = {
     "sphysics": ["boundary.form=sphysics", "boundary.spacing_factor=1.0", "fluid_layout=sphysics"],
     # the wave-propagation settings of docs/validation.md
     "recommended": ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1"],
-    # ... with the kernel gradient correction of the pressure force: irregular seas lose 7-8 % instead of
-    # 10-12.5 % by 1.5 Lp at Hm0/dx = 10, for 1.9x the cost per step (docs/irregular.md)
-    "recommended_kgc": ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1",
-                        "terms+=[{type: kernel_correction}]"],
 }
+# ... with the kernel gradient correction of the pressure force: irregular seas lose 7-8 % instead of
+# 10-12.5 % by 1.5 Lp at Hm0/dx = 10, for 1.6-1.9x the cost per step (docs/irregular.md, docs/validation.md)
+PRESETS["recommended_kgc"] = PRESETS["recommended"] + ["terms+=[{type: kernel_correction}]"]
 
 
 @dataclass

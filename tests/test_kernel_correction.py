@@ -100,3 +100,19 @@ def test_over_fluid_pairs_it_conserves_momentum():
     scale = np.abs(added).sum()
     assert scale > 0
     assert np.abs(added.sum(axis=1)).max() < 1e-10 * scale
+
+
+def test_the_symmetric_inverses_match_numpy():
+    from sphframe_plugins.terms import sym2_inverse, sym3_inverse
+
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        a = rng.normal(size=(3, 3))
+        m = a @ a.T + 0.1 * np.eye(3)  # symmetric positive definite, as M_a is
+        det, l00, l01, l11, l02, l12, l22 = sym3_inverse(m[0, 0], m[0, 1], m[1, 1], m[0, 2], m[1, 2], m[2, 2])
+        L = np.array([[l00, l01, l02], [l01, l11, l12], [l02, l12, l22]])
+        np.testing.assert_allclose(L, np.linalg.inv(m), rtol=1e-9, atol=1e-12)
+        assert det == pytest.approx(np.linalg.det(m), rel=1e-10)
+        det2, k00, k01, k11 = sym2_inverse(m[0, 0], m[0, 1], m[1, 1])
+        np.testing.assert_allclose([[k00, k01], [k01, k11]], np.linalg.inv(m[:2, :2]), rtol=1e-9, atol=1e-12)
+        assert det2 == pytest.approx(np.linalg.det(m[:2, :2]), rel=1e-10)
