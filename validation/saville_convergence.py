@@ -47,15 +47,14 @@ def folder_rows(spec: str) -> list[dict]:
     for r in read(Path(folder) / "results.csv"):
         if r["status"] == "pending":
             continue
-        sigma = num(r["sigma"])
-        mu = num(r["mu"])
+        if not (r.get("config") or config):
+            raise SystemExit(f"{folder}: its rows have no config column; name it as {folder}:CONFIG")
+        mu, sigma = num(r["mu"]), num(r["sigma"])
         som = r.get("sigma_over_mu") or (sigma / mu if mu else float("nan"))
         out.append(dict(config=r.get("config") or config, method=r.get("method", ""), dx=r["dx"],
                         particles=r["particles"], mu=r["mu"], sigma=r["sigma"], wall_s=r["wall_s"],
                         threads=r["threads"], sigma_over_mu=som, gauge_H_6m=r["gauge_height"],
                         n_lost=r["n_lost"], status=r["status"], folder=Path(folder).name))
-        if not out[-1]["config"]:
-            raise SystemExit(f"{folder}: its rows have no config column; name it as {folder}:CONFIG")
     return out
 
 
