@@ -9,7 +9,7 @@ or ``sphframe sweep examples/saville_1to3.yaml --grid dx=...``); ``FOLDER:CONFIG
 configuration of a folder whose rows have no ``config`` column.  A later folder's row replaces an
 earlier one of the same configuration, method and dx.  Writes ``validation/results/saville_convergence.csv``
 (columns config, method, dx, particles, mu, sigma, wall_s, threads, then sigma_over_mu, gauge H at
-6 m, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
+6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
 sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m); then, per
 configuration with three levels or more, the GCI of every consecutive triple of levels
 (``sphframe.convergence.convergence_table``, the finest first).
@@ -19,6 +19,7 @@ from __future__ import annotations
 import argparse
 import csv
 import math
+import sys
 from pathlib import Path
 
 from sphframe.convergence import convergence_table
@@ -26,6 +27,12 @@ from sphframe.convergence import convergence_table
 ROOT = Path(__file__).resolve().parents[1]
 # Didier & Neves (2010), Table 2: SPHysics at dx = 0.05 m; mu and sigma x 1e3, sigma/mu in %
 PAPER = {"1": (61.2, 12.3, 20.1), "2": (28.8, 2.8, 9.7), "3": (66.2, 13.2, 19.9), "4": (38.0, 9.4, 24.7)}
+
+
+def fail(message: str):
+    """Bad input: one line naming what to change, exit status 2."""
+    print(message, file=sys.stderr)
+    sys.exit(2)
 
 
 def read(path):
@@ -48,12 +55,13 @@ def folder_rows(spec: str) -> list[dict]:
         if r["status"] == "pending":
             continue
         if not (r.get("config") or config):
-            raise SystemExit(f"{folder}: its rows have no config column; name it as {folder}:CONFIG")
+            fail(f"folders: the rows of {folder} have no config column; name it as {folder}:CONFIG")
         mu, sigma = num(r["mu"]), num(r["sigma"])
         som = r.get("sigma_over_mu") or (sigma / mu if mu else float("nan"))
         out.append(dict(config=r.get("config") or config, method=r.get("method", ""), dx=r["dx"],
                         particles=r["particles"], mu=r["mu"], sigma=r["sigma"], wall_s=r["wall_s"],
                         threads=r["threads"], sigma_over_mu=som, gauge_H_6m=r["gauge_height"],
+                        H_toe=r.get("H_toe", ""),
                         n_lost=r["n_lost"], status=r["status"], folder=Path(folder).name))
     return out
 
@@ -68,13 +76,13 @@ def merged(specs) -> list[dict]:
 
 def print_levels(out):
     print("| config | method | dx (m) | particles | mu x1e3 | sigma x1e3 | sigma/mu | H at 6 m (m) | "
-          "mu / paper | wall (s, threads) |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+          "H at the toe (m) | mu / paper | wall (s, threads) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in out:
         mu, sig = num(r["mu"]), num(r["sigma"])
         print(f"| {r['config']} | {r['method']} | {num(r['dx']):g} | {r['particles']} | {1e3 * mu:.1f} | "
               f"{1e3 * sig:.1f} | {num(r['sigma_over_mu']):.2f} | {num(r['gauge_H_6m']):.2f} | "
-              f"{1e3 * mu / PAPER[r['config']][0]:.2f} | {num(r['wall_s']):.0f} ({r['threads']}) |")
+              f"{num(r['H_toe']):.2f} | ".replace("nan", "–") + f"{1e3 * mu / PAPER[r['config']][0]:.2f} | {num(r['wall_s']):.0f} ({r['threads']}) |")
 
 
 def print_gci(out):
@@ -99,6 +107,9 @@ def main():
     ap.add_argument("folders", nargs="+", help="sweep folders, FOLDER or FOLDER:CONFIG")
     ap.add_argument("--csv", type=Path, default=ROOT / "validation" / "results" / "saville_convergence.csv")
     a = ap.parse_args()
+    for spec in a.folders:
+        if not (Path(spec.partition(":")[0]) / "results.csv").exists():
+            fail(f"folders: {spec} has no results.csv; pass a sweep folder (e.g. validation/results/saville_convergence)")
     out = merged(a.folders)
     with open(a.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(out[0]))
