@@ -4,13 +4,15 @@
 # at the toe, as one sweep on one worker of 2 threads (the machine's 2 cores: run nothing beside it).
 #   validation/saville_fine.sh 1            # then 3, 2, 4; out validation/results/saville_c1_fine
 #   DXS=0.07 validation/saville_fine.sh 2   # one level only
+# Options after CONFIG go to `sphframe sweep` (`--cached-only` writes the table of the finished runs).
 # The same command again resumes a cut run from its last checkpoint (every 5 min of wall time) and
 # skips finished ones.  Then the table and the GCI (docs/validation.md, "Saville: convergence"):
 #   python validation/saville_convergence.py validation/results/saville_convergence ... validation/results/saville_c1_fine:1
 # Cost on 2 threads (2026-12-21): dx = 0.05 m, configuration 1, 22,839 particles, about 37 steps/s.
 set -eu
 cd "$(dirname "$0")/.."
-c=${1:?usage: validation/saville_fine.sh CONFIG (1-4)}
+c=${1:?usage: validation/saville_fine.sh CONFIG (1-4) [sweep options, e.g. --cached-only]}
+shift
 declare -A CFG=(   # the configuration's overrides, as in validation/saville_convergence.yaml
   [1]=""
   [2]="--set scene.0.segments.2.to_freeboard=1.0 --set probes.1.x=30.0"
@@ -32,4 +34,4 @@ sphframe sweep examples/saville_1to3.yaml --grid "dx=${DXS:-0.05,0.07}" \
   --metric gauge_height:column=eta_x6,n1=2,n2=6 \
   --metric "gauge_height:column=eta_x${TOE[$c]},n1=2,n2=6,name=H_toe" \
   --metric n_lost --metric wall_time \
-  --out "$out" --workers 1 --threads-per-worker 2 2>&1 | tee -a "$out.log"
+  --out "$out" --workers 1 --threads-per-worker 2 "$@" 2>&1 | tee -a "$out.log"
