@@ -81,18 +81,11 @@ def folder_rows(spec: str) -> list[dict]:
 
 
 def merged(path: Path, new: list[dict]) -> list[dict]:
-    """The CSV's earlier rows (those of the first version: the convergence sweep, the 2.25 m flat, the
-    6 m gauge) with the new rows replacing those of the same key."""
+    """The CSV's earlier rows with the new rows replacing those of the same key."""
     old = []
     if path.exists():
         with open(path) as f:
-            for r in csv.DictReader(f):
-                r.setdefault("folder", "saville_convergence")
-                r.setdefault("flat_m", f"{PAPER_FLAT:g}")
-                r.setdefault("level_gauge", "eta_x6")
-                if "level_6m_2_6" in r:
-                    r["level_2_6"] = r.pop("level_6m_2_6")
-                old.append(r)
+            old = list(csv.DictReader(f))
     keys = {tuple(str(n[k]) for k in KEY) for n in new}
     return [r for r in old if tuple(str(r[k]) for k in KEY) not in keys] + new
 
