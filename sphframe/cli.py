@@ -263,8 +263,7 @@ def cmd_sweep(args) -> int:
         raise ExperimentError("sweep: no axis: give --grid PATH=V1,V2,... or --method (or grid: in the sweep file)")
     result = run_sweep(spec, args.out, base_dir=base, quiet=args.quiet)
     if args.quiet:
-        print(f"{result.counts['points']} points: {result.counts['ran']} ran, {result.counts['cached']} cached, "
-              f"{result.counts['failed']} failed or invalid; results {result.csv}")
+        print(result.summary())
     return 0
 
 

@@ -138,7 +138,7 @@ def restate(out, accept=("stable",), thresholds: Thresholds | None = None):
     try:
         axes = list(json.loads((out / "sweep.json").read_text())["grid"])
         with open(out / "results.csv", newline="") as f:
-            table = list(csv.DictReader(f))
+            table = [r for r in csv.DictReader(f) if r.get("source") != "earlier sweep"]  # the map's points only
     except (OSError, ValueError, KeyError) as exc:
         raise ExperimentError(f"--restate: {out} is not a finished map folder ({exc})") from None
     for r in table:  # the CSV's text back to numbers where the axis is numeric

@@ -102,6 +102,13 @@ class SweepResult:
     csv: Path
     counts: dict = field(default_factory=dict)
 
+    def summary(self) -> str:
+        """One line: points, ran, cached, failed or invalid, and pending where some were not run."""
+        c = self.counts
+        pending = f", {c['pending']} pending (not run)" if c.get("pending") else ""
+        return (f"{c['points']} points: {c['ran']} ran, {c['cached']} cached, {c['failed']} failed or invalid"
+                f"{pending}; results {self.csv}")
+
 
 # ---- the spec ------------------------------------------------------------------------------------
 def load_sweep(path: str | Path) -> tuple[SweepSpec, Path]:
@@ -373,6 +380,31 @@ def _columns(points, metrics) -> list[str]:
              "message", "notes"])
 
 
+def _earlier_rows(table: Path, rows: list[dict], axes: list[str]) -> list[dict]:
+    """The finished rows of the folder's table that this sweep's points do not replace: those of an
+    earlier sweep into the same folder with another grid.  A row is replaced by a finished point with
+    its key or its axis values (a rerun with newer code); a pending point leaves the earlier result in
+    place (its run file may be gone).  So a second sweep never drops a result from the table."""
+    try:
+        with open(table, newline="") as f:
+            old = list(csv.DictReader(f))
+    except (OSError, csv.Error, UnicodeDecodeError):
+        return []
+    finished = [r for r in rows if r["status"] in ("completed", "failed")]
+    keys = {r["key"] for r in finished}
+    done = {tuple(str(r.get(a)) for a in axes) for r in finished}
+    return [{**r, "point": "", "source": "earlier sweep"} for r in old
+            if r.get("status") in ("completed", "failed") and r.get("key") not in keys
+            and tuple(str(r.get(a)) for a in axes) not in done]
+
+
+def _write_results(table: Path, rows: list[dict], columns: list[str]) -> None:
+    """This sweep's rows in point order, then the earlier sweeps' rows it does not replace."""
+    earlier = _earlier_rows(table, rows, columns[1:columns.index("key")])
+    extra = list(dict.fromkeys(c for r in earlier for c in r if c not in columns))
+    write_table(table, rows + earlier, columns + extra)
+
+
 def write_table(path: Path, rows: list[dict], columns: list[str]) -> None:
     """Write the results CSV aside and rename it over the old one (never half a table)."""
     tmp = path.with_name(path.name + ".tmp")
@@ -528,7 +560,7 @@ def _execute(spec, points, metrics, out: Path, log, registry=None) -> SweepResul
             row.update(status="pending", source="")
             todo.append(p)
         rows.append(row)
-    write_table(table, rows, columns)
+    _write_results(table, rows, columns)
     cached = sum(r["source"].startswith("cached") for r in rows)
     log(f"sweep {out}: {len(points)} points, {cached} cached, {len(points) - cached - len(todo)} invalid, "
         f"{len(todo)} to run")
@@ -536,12 +568,13 @@ def _execute(spec, points, metrics, out: Path, log, registry=None) -> SweepResul
         if r["status"] == "invalid":
             log(f"  point {r['point']}: invalid: {r['message'].splitlines()[-1].strip()}")
     if todo and spec.run:
-        _run_on_dask(spec, todo, rows, metrics, runs, log, lambda: write_table(table, rows, columns))
+        _run_on_dask(spec, todo, rows, metrics, runs, log, lambda: _write_results(table, rows, columns))
+    pending = sum(r["status"] == "pending" for r in rows)  # not run (run: false, --cached-only)
     counts = {"points": len(points), "ran": sum(r["source"] == "ran" for r in rows), "cached": cached,
-              "failed": sum(r["status"] != "completed" for r in rows)}
-    log(f"sweep done: {counts['points']} points: {counts['ran']} ran, {counts['cached']} cached, "
-        f"{counts['failed']} failed or invalid; results {table}")
-    return SweepResult(rows, table, counts)
+              "failed": sum(r["status"] not in ("completed", "pending") for r in rows), "pending": pending}
+    result = SweepResult(rows, table, counts)
+    log(f"sweep done: {result.summary()}")
+    return result
 
 
 def _run_on_dask(spec, todo, rows, metrics, runs: Path, log, save):

@@ -145,7 +145,7 @@ def test_one_invalid_point_leaves_three_good_rows(tmp_path, cluster):
     assert "integrator.cfl" in rows[2]["message"] and "greater than 0" in rows[2]["message"]
     assert all(float(r["front_rms"]) > 0 for r in rows if r["status"] == "completed")
     assert any("point 2: invalid" in line for line in lines)
-    assert result.counts == {"points": 4, "ran": 3, "cached": 0, "failed": 1}
+    assert result.counts == {"points": 4, "ran": 3, "cached": 0, "failed": 1, "pending": 0}
 
 
 def test_a_killed_worker_is_retried_and_every_row_ends_done(tmp_path, cluster):
@@ -340,6 +340,47 @@ def test_reuse_older_code_takes_a_run_made_before_a_physics_edit_and_says_so(tmp
     assert [r["source"] for r in reused.rows] == ["cached, older code", ""]
     assert reused.rows[0]["key"] == points[0].key and reused.rows[0]["steps"] == now.rows[0]["steps"]
     assert reused.rows[1]["status"] == "pending" and reused.counts["cached"] == 1
+    assert reused.counts["failed"] == 0 and reused.counts["pending"] == 1  # not run is not failed
+    assert "0 failed or invalid, 1 pending (not run)" in reused.summary()
+
+
+def test_a_second_sweep_with_another_grid_keeps_the_earlier_results_in_the_table(tmp_path, monkeypatch):
+    """A sweep into a folder that holds another grid's results keeps their rows after its own (source
+    `earlier sweep`), also when their run files are gone; a finished point with the same axis values
+    (here: the same cfl after a physics edit) replaces the earlier row, a pending one (even with the
+    same key, its file gone) does not."""
+    import sphframe.sweep as sweep_mod
+    from sphframe.sweep import run_point
+
+    out, quiet = tmp_path / "sw", (lambda *a: None)
+    first = spec(grid={"integrator.cfl": [0.2]}, run=False, metrics=["steps"])
+    p02 = expand(first)
+    prepare(p02, first, ROOT)
+    assert run_point(p02[0].experiment.model_dump(mode="json"), str(out / "runs" / f"{p02[0].key}.h5"), 1)["status"] == "done"
+    steps = run_sweep(first, out, log=quiet).rows[0]["steps"]
+
+    second = run_sweep(spec(grid={"integrator.cfl": [0.3]}, run=False, metrics=["steps"]), out, log=quiet)
+    table = read_table(second.csv)
+    assert len(second.rows) == 1 and second.counts == {"points": 1, "ran": 0, "cached": 0, "failed": 0, "pending": 1}
+    assert [(r["integrator.cfl"], r["status"], r["source"], r["point"]) for r in table] == [
+        ("0.3", "pending", "", "0"), ("0.2", "completed", "earlier sweep", "")]
+    assert table[1]["key"] == p02[0].key and table[1]["steps"] == str(steps)
+
+    (out / "runs" / f"{p02[0].key}.h5").unlink()  # the runs folder lost: the table is the only record
+    both = spec(grid={"integrator.cfl": [0.2, 0.3]}, run=False, metrics=["steps"])
+    run_sweep(both, out, log=quiet)
+    table = read_table(out / "results.csv")
+    assert [(r["integrator.cfl"], r["status"], r["source"]) for r in table] == [
+        ("0.2", "pending", ""), ("0.3", "pending", ""), ("0.2", "completed", "earlier sweep")]
+
+    monkeypatch.setattr(sweep_mod, "_file_digest", lambda paths: "an edited physics file")
+    edited = expand(both)
+    prepare(edited, both, ROOT)
+    assert edited[0].key != p02[0].key
+    assert run_point(edited[0].experiment.model_dump(mode="json"), str(out / "runs" / f"{edited[0].key}.h5"), 1)["status"] == "done"
+    table = read_table(run_sweep(both, out, log=quiet).csv)
+    assert [(r["integrator.cfl"], r["status"], r["source"]) for r in table] == [
+        ("0.2", "completed", "cached"), ("0.3", "pending", "")]
 
 
 def test_gauge_harmonic_is_the_steady_height_after_a_front_that_gauge_height_would_count():
