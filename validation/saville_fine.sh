@@ -4,6 +4,8 @@
 # at the toe, as one sweep on one worker of 2 threads (the machine's 2 cores: run nothing beside it).
 #   validation/saville_fine.sh 1            # then 3, 2, 4; out validation/results/saville_c1_fine
 #   DXS=0.07 validation/saville_fine.sh 2   # one level only
+#   METHOD=sphysics DXS=0.2,0.14,0.1 validation/saville_fine.sh 1   # a preset of sphframe/study.py
+#                                           # (out validation/results/saville_c1_sphysics)
 # Options after CONFIG go to `sphframe sweep` (`--cached-only` writes the table of the finished runs).
 # The same command again resumes a cut run from its last checkpoint (every 5 min of wall time) and
 # skips finished ones.  Then the table and the GCI (docs/validation.md, "Saville: convergence"):
@@ -24,10 +26,11 @@ declare -A GAUGES=([1]="1.5, 6.0, 12.0, 18.0, 24.75" [2]="1.5, 6.0, 12.0, 18.0, 
                    [3]="1.5, 6.0, 12.0, 17.25, 18.0" [4]="1.5, 6.0, 12.0, 17.25, 18.0")
 declare -A END=([1]=45.0 [2]=45.0 [3]=45.0 [4]=50.0)       # s: 4 first overtops later (see the sweep file)
 [ -n "${CFG[$c]+x}" ] || { echo "CONFIG: $c is not a Saville configuration; give 1, 2, 3 or 4" >&2; exit 2; }
-out=validation/results/saville_c${c}_fine
+m=${METHOD:-recommended}
+case $m in recommended) out=validation/results/saville_c${c}_fine ;; *) out=validation/results/saville_c${c}_$m ;; esac
 mkdir -p "$out"
 sphframe sweep examples/saville_1to3.yaml --grid "dx=${DXS:-0.05,0.07}" \
-  --method recommended:kernel.type=wendland_c2,h_factor=1.1,boundary.type=dynamic,density_diffusion=0.1 \
+  --method "$m" \
   --set "time.end=${END[$c]}" --set output.snapshots=false --set checkpoint.wall_interval=300 \
   --set "probes.0.x=[${GAUGES[$c]}]" ${CFG[$c]} \
   --metric mu:n1=2,n2=6,period=4.73,height=1.0 --metric sigma:n1=2,n2=6,period=4.73,height=1.0 \
