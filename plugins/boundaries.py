@@ -211,6 +211,9 @@ def _sphysics_force(c, ctx):
 class DynamicConfig(PluginConfig):
     type: Literal["dynamic"] = "dynamic"
     layers: int = Field(3, ge=1, le=8, description="number of wall-particle layers (-)")
+    viscosity_factor: float = Field(1.0, ge=0.0, le=1.0, description="factor on the viscous force (laminar, "
+                                    "SPS, artificial) of wall particles on fluid (-): 1 as between fluid "
+                                    "particles (no-slip-like), 0 free slip (DualSPHysics' ViscoBoundFactor)")
 
 
 class Dynamic(Boundary):

@@ -173,6 +173,7 @@ class _Parts:
     terms: TermChain
     sup2: float  # squared kernel support (m^2)
     fluid_like: bool  # walls obey continuity and pressure like fluid (dynamic boundaries)
+    wall_visc: float  # factor on the viscous force of fluid-like walls on fluid (-)
     sps: bool  # the viscosity needs the velocity gradient
     lagged: bool  # ... of the previous evaluation
     n_stress: int
@@ -195,9 +196,11 @@ def _build_parts(kernel, viscosity, boundary, terms, ctx, registry) -> _Parts:
     with plugin_code(boundary, "build", registry):
         wall_force = boundary.build(ctx)
         fluid_like = bool(boundary.fluid_like)
+        wall_visc = float(boundary.wall_viscosity) if fluid_like else 1.0
     chain = compose_terms(terms, ctx, w, gradf, registry)
     return _Parts(w=w, gradf=gradf, visc=visc, wall_force=wall_force, stress=stress, terms=chain,
-                  sup2=sup2, fluid_like=fluid_like, sps=sps, lagged=lagged, n_stress=n_stress)
+                  sup2=sup2, fluid_like=fluid_like, wall_visc=wall_visc, sps=sps, lagged=lagged,
+                  n_stress=n_stress)
 
 
 @njit(inline="always")
@@ -404,6 +407,8 @@ def _particle_rates(parts: _Parts, ctx: BuildContext):
     H, ETA2, SUP2 = ctx.h, ctx.eta2, parts.sup2
     GX, GY, GZ = ctx.gravity
     FLUID_LIKE = parts.fluid_like
+    WALL_VISC = parts.wall_visc
+    SCALE_WALL_VISC = FLUID_LIKE and WALL_VISC != 1.0  # compile-time: 1 leaves the loop as it was
     LAGGED = parts.sps and parts.lagged
     T = parts.terms
     TERMS, TERMS_ON_WALLS, FINISH, POSITION = T.active, T.active and T.on_walls, T.finishing, T.position
@@ -489,6 +494,10 @@ def _particle_rates(parts: _Parts, ctx: BuildContext):
                     pt = mb * (pa + prho2[j])
                     fx, fy, fz = visc(i, j, rx, ry, rz, vx, vy, vz, r2, rhoi, rhoj,
                                       ci, csound[j], mb, gx, gy, gz, tau)
+                    if SCALE_WALL_VISC and kj != FLUID:  # the walls' friction (viscosity_factor)
+                        fx *= WALL_VISC
+                        fy *= WALL_VISC
+                        fz *= WALL_VISC
                     ax += fx - pt * gx
                     ay += fy - pt * gy
                     az += fz - pt * gz

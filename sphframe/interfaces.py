@@ -163,6 +163,13 @@ class Boundary(Plugin):
         mean normal does not bound the solid.
         """
 
+    @property
+    def wall_viscosity(self) -> float:
+        """Factor (-) on the viscous force that ``fluid_like`` wall particles exert on the fluid: 1 as
+        between fluid particles, 0 none (free slip); from the config's ``viscosity_factor`` where it
+        has one.  The engine compiles it in (1 leaves the loop as it was)."""
+        return float(getattr(self.config, "viscosity_factor", 1.0))
+
     def particles_per_length(self, dx: float) -> float:
         """Wall particles per metre of polyline (1/m) at particle spacing ``dx`` (m), for the size
         estimate made before any particle is built: ``layers / (spacing_factor dx)`` from the config
