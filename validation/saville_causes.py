@@ -22,6 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
+from sphframe.analysis.run import RunAnalysisError
+
 ROOT = Path(__file__).resolve().parents[1]
 WINDOWS = ((2, 4), (2, 6), (3, 6))
 KEY = ("folder", "config", "method", "dx", "flat_m")
@@ -72,7 +74,11 @@ def folder_rows(spec: str) -> list[dict]:
         if not path.exists():
             print(f"skipped: {path} is gone (runs/ is not kept in git); its row stays as it was")
             continue
-        mus, volumes, levels, flat, column = causes(path)
+        try:
+            mus, volumes, levels, flat, column = causes(path)
+        except RunAnalysisError as exc:  # e.g. fewer than 6 waves overtopped before the run's end
+            print(f"skipped: {path} (dx = {r['dx']}): {exc}")
+            continue
         out.append(dict(folder=folder.name, config=r.get("config") or config, method=r.get("method", ""),
                         dx=r["dx"], flat_m=f"{flat:g}", **{k: round(1e3 * v, 2) for k, v in mus.items()},
                         volumes_2_6=" ".join(f"{v:.2f}" for v in volumes), level_gauge=column,

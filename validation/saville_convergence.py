@@ -80,9 +80,10 @@ def print_levels(out):
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for r in out:
         mu, sig = num(r["mu"]), num(r["sigma"])
-        print(f"| {r['config']} | {r['method']} | {num(r['dx']):g} | {r['particles']} | {1e3 * mu:.1f} | "
-              f"{1e3 * sig:.1f} | {num(r['sigma_over_mu']):.2f} | {num(r['gauge_H_6m']):.2f} | "
-              f"{num(r['H_toe']):.2f} | ".replace("nan", "–") + f"{1e3 * mu / PAPER[r['config']][0]:.2f} | {num(r['wall_s']):.0f} ({r['threads']}) |")
+        line = (f"| {r['config']} | {r['method']} | {num(r['dx']):g} | {r['particles']} | {1e3 * mu:.1f} | "
+                f"{1e3 * sig:.1f} | {num(r['sigma_over_mu']):.2f} | {num(r['gauge_H_6m']):.2f} | "
+                f"{num(r['H_toe']):.2f} | {1e3 * mu / PAPER[r['config']][0]:.2f} | ")
+        print(line.replace("nan", "–") + f"{num(r['wall_s']):.0f} ({r['threads']}) |")
 
 
 def print_gci(out):
