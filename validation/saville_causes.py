@@ -54,6 +54,8 @@ def causes(path):
         mus[f"mu_{n1}_{n2}"] = ov.mu
     ov = analyse_run(path, n1=2, n2=6, period=4.73, height=1.0).overtopping[0]
     wt = ov.wave_times
+    if wt is None:  # no overtopping at all: no wave windows to average the level over
+        raise RunAnalysisError("no overtopping in the record, so no wave windows")
     run = read_run(path)
     flat = flat_length(run)
     column = level_column(run, flat)
