@@ -48,11 +48,10 @@ def level_column(run, flat: float) -> str:
 def causes(path):
     from sphframe.analysis.run import analyse_run, read_run
 
-    mus = {}
-    for n1, n2 in WINDOWS:
-        ov = analyse_run(path, n1=n1, n2=n2, period=4.73, height=1.0).overtopping[0]
-        mus[f"mu_{n1}_{n2}"] = ov.mu
-    ov = analyse_run(path, n1=2, n2=6, period=4.73, height=1.0).overtopping[0]
+    windows = {w: analyse_run(path, n1=w[0], n2=w[1], period=4.73, height=1.0).overtopping[0]
+               for w in WINDOWS}
+    mus = {f"mu_{n1}_{n2}": ov.mu for (n1, n2), ov in windows.items()}
+    ov = windows[(2, 6)]
     wt = ov.wave_times
     if wt is None:  # no overtopping at all: no wave windows to average the level over
         raise RunAnalysisError("no overtopping in the record, so no wave windows")
