@@ -159,6 +159,15 @@ class Overtopping(Probe):
         self._last_t = None
         self._last_v = 0.0
 
+    def relocated(self, sim, index):
+        """A particle a pump moved has not crossed the section: its side is where it now is, and in
+        'first' mode it counts again when it next crosses (it is returned water)."""
+        s = sim.state
+        idx = np.asarray(index, np.int64)
+        _init_sides(s.pos[:, idx], s.kind[idx], s.pid[idx], self._side, self._prev_x, self._prev_z,
+                    float(self.config.x), float(self.config.direction))
+        self._counted[s.pid[idx]] = 0
+
     def sample(self, sim):
         s = sim.state
         c = self.config

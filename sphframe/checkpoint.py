@@ -11,7 +11,7 @@ the last one, so a kill at any moment leaves the previous checkpoint or the new 
 /state/      every per-particle array, in memory order (the order of the sums in the pair loop)
 /rates/      every rates array (the lagged SPS stress ``tau`` is read before it is recomputed)
 /sim/        the Verlet list: _nbr, _nnb, _pos_ref; the paddles' run-time state _paddle_state (AWAS)
-/integrator/, /probes/<name>/
+/integrator/, /probes/<name>/, /pumps/<name>/ (a flume's return pump)
              the numpy arrays of the object's ``__dict__`` as datasets (numpy scalars as 0-d
              datasets), its int/float/bool/str/None attributes as JSON in attrs ``scalars``
 
@@ -101,6 +101,8 @@ def save(sim, path, writer) -> Path:
     }
     for p in sim.probes:
         groups[f"probes/{p.name}"] = _object_state(p)
+    for p in sim.pumps:
+        groups[f"pumps/{p.name}"] = _object_state(p)
     nbytes = sum(a.nbytes for arrays, _ in groups.values() for a in arrays.values())
     need = nbytes + 256 * 1024 + 4 * len(sim.exp.model_dump_json())
     free = free_bytes(path)
@@ -164,6 +166,8 @@ def load(sim, path) -> dict:
                               f"(pass the same user-code probes)")
         for p in sim.probes:
             _restore_object(p, f["probes"][p.name])
+        for p in sim.pumps:  # the experiment is the checkpoint's, so its pumps are too
+            _restore_object(p, f["pumps"][p.name])
         return {"run_id": str(f.attrs["run_id"]), "n_snapshots": int(f.attrs["n_snapshots"]),
                 "probe_rows": json.loads(f.attrs["probe_rows"])}
 

@@ -141,6 +141,38 @@ class ArcSegment(_Segment):
 Segment = Annotated[Union[FlatSegment, SlopeSegment, VerticalSegment, ArcSegment], Field(discriminator="type")]
 
 
+_Range = Annotated[list[float], Field(min_length=2, max_length=2, description="[x_from, x_to] (m)")]
+
+
+class Pump(_Model):
+    """A laboratory return pump: overtopped water collected behind the structure is put back into the
+    flume, so that the flume's mean level does not fall as a run goes on.
+
+    Every step, fluid particles in the intake (an x range, or the x range of a labelled segment such
+    as the ``reservoir``, below ``intake_below``) wait to be pumped; up to ``rate`` x dt of their
+    volume is moved, lowest first, onto the free surface of the outlet stretch (a particle on the
+    lowest column of width dx, one dx above its top particle, with that particle's velocity and the
+    reference density).  Lay the outlet clear of the paddle's stroke and of the gauges.
+    """
+
+    intake: _Range | str = Field(description="where the pump draws from: [x_from, x_to] (m), or the "
+                                 "label of a segment whose x range it is (e.g. reservoir)")
+    intake_below: float | None = Field(None, description="only water below this level is drawn (m); "
+                                       "default the still-water level")
+    outlet: _Range = Field(description="[x_from, x_to] (m): the stretch of free surface the water is "
+                           "returned onto, clear of the paddle's stroke (at least one dx long)")
+    rate: float = Field(gt=0.0, description="pump capacity (m^3/s per m of flume width in 2D); water "
+                        "beyond it waits in the intake")
+
+    @model_validator(mode="after")
+    def _ranges(self):
+        for name in ("intake", "outlet"):
+            r = getattr(self, name)
+            if not isinstance(r, str) and not r[1] > r[0]:
+                raise ValueError(f"pump.{name}: give [x_from, x_to] with x_to > x_from (m), not {r}")
+        return self
+
+
 class Flume(_Model):
     """A wave flume: back wall, bed (segments from the paddle or a polyline), end wall, and the water
     below the still-water level that is connected to the paddle."""
@@ -165,6 +197,9 @@ class Flume(_Model):
     wall_top: float | None = Field(None, description="top of the back and end walls (m); default the "
                                    "highest of the still-water level and the bed, plus half the depth "
                                    "at the paddle")
+    pump: Pump | None = Field(None, description="return the overtopped water to the flume as a "
+                              "laboratory pump does (intake, outlet, rate); default none: the water "
+                              "stays where it falls")
     _cache: tuple | None = PrivateAttr(None)
 
     # ---- validation --------------------------------------------------------------------------------
@@ -179,7 +214,38 @@ class Flume(_Model):
                     raise ValueError(f"{name} applies to segments only: with a bed polyline start the "
                                      f"polyline behind x0 instead")
         self._build()  # raises ValueError with the field and the fix
+        if self.pump is not None:
+            self._check_pump()
         return self
+
+    def _check_pump(self):
+        (i0, i1), (o0, o1) = self.pump_ranges()
+        water = self.water_polygon[:, 0]
+        if o0 < water.min() or o1 > water.max():
+            raise ValueError(f"pump.outlet [{o0:g}, {o1:g}] m is not over the still water "
+                             f"({water.min():g} to {water.max():g} m): move it seaward of the shoreline")
+        if o0 < i1 and i0 < o1:
+            raise ValueError(f"pump.outlet [{o0:g}, {o1:g}] m overlaps the intake [{i0:g}, {i1:g}] m: "
+                             f"return the water away from where it is drawn")
+
+    def pump_ranges(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """The pump's intake and outlet x ranges (m), a segment label resolved to its x range."""
+        intake = self.pump.intake
+        if isinstance(intake, str):
+            labels = [seg.label for seg in self.segments or []]
+            if intake not in labels:
+                known = ", ".join(repr(x) for x in labels if x) or "none"
+                raise ValueError(f"pump.intake: no segment is labelled {intake!r} (labels: {known}): "
+                                 f"label the reservoir's segment or give [x_from, x_to] (m)")
+            pts, owner = self._segment_points()
+            k = labels.index(intake)
+            xs = [float(pts[i - 1][0]) for i, o in enumerate(owner) if o == k] + \
+                 [float(pts[i][0]) for i, o in enumerate(owner) if o == k]
+            intake = [min(xs), max(xs)]
+            if not intake[1] > intake[0]:
+                raise ValueError(f"pump.intake: segment {self.pump.intake!r} has no horizontal extent: "
+                                 f"give [x_from, x_to] (m)")
+        return (float(intake[0]), float(intake[1])), (float(self.pump.outlet[0]), float(self.pump.outlet[1]))
 
     def _label(self, k: int) -> str:
         seg = self.segments[k]

@@ -280,6 +280,10 @@ class Probe(Plugin):
     @abc.abstractmethod
     def sample(self, sim: "Simulation"): ...
 
+    def relocated(self, sim: "Simulation", index) -> None:
+        """The particles at memory indices ``index`` were moved by the scene, not by the flow (a
+        flume's return pump): a probe that follows particles resets their state here."""
+
     def units(self) -> list[str]:
         return [""] * len(self.columns())
 

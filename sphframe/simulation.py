@@ -39,6 +39,7 @@ from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbou
 from .checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
 from .output import DiskFull, OutputError, OutputWriter, versions
 from .particles import FLUID, KIND_NAMES, LOST
+from .pump import PumpRecord, ReturnPump
 from .registry import PluginError, get_registry, plugin_code
 
 
@@ -229,7 +230,6 @@ class Simulation:
         except PluginError as exc:
             raise ExperimentError(str(exc)) from None
         self.probes += list(probes) + list(self.extra_probes())
-        self._check_probes()
         src = getattr(exp, "_source_path", None)
         for wm in self.wavemakers:  # files named by a wavemaker (signal_file) are relative to the experiment's
             if src is not None and hasattr(wm, "base_dir"):
@@ -259,6 +259,8 @@ class Simulation:
             self._check_cells(np.asarray(exp.domain.lower, float), np.asarray(exp.domain.upper, float))
         self.state = _scene.build_particles(exp, self.boundary, self.wavemakers, self.ctx)
         n = self.state.n
+        self.pumps = self._build_pumps()
+        self._check_probes()
         if exp.domain is not None:
             lo, hi = np.asarray(exp.domain.lower, float), np.asarray(exp.domain.upper, float)
             inside = np.all((self.state.pos >= lo[:, None]) & (self.state.pos <= hi[:, None]), axis=0)
@@ -342,6 +344,31 @@ class Simulation:
         for probe in self.probes:
             with plugin_code(probe, "setup", self.registry):
                 probe.setup(self)
+
+    def _build_pumps(self) -> list[ReturnPump]:
+        """The scene's return pumps (a flume's ``pump:``), each recorded as a time series."""
+        pumps = []
+        for k, item in enumerate(self.exp.scene):
+            if getattr(item, "pump", None) is not None:
+                try:
+                    pumps.append(ReturnPump(item, k, self.ctx, self.state.n))
+                except ValueError as exc:
+                    raise ExperimentError(str(exc)) from None
+        self.probes += [PumpRecord(p, self.exp.time.output_interval / 10.0) for p in pumps]
+        return pumps
+
+    def relocated(self, index):
+        """Particles ``index`` (memory indices) were moved by the scene (a pump): rebuild the Verlet
+        list, clear their lagged stress, flags and term fields, tell the probes."""
+        self._list_valid = False
+        self.rates.flags[index] = 0
+        if self.rates.tau.shape[0]:
+            self.rates.tau[:, index] = 0.0
+        for f in self.physics.fields:
+            self.state.extra[f.row:f.row + f.components, index] = f.initial
+        for probe in self.probes:
+            with plugin_code(probe, "relocated", self.registry):
+                probe.relocated(self, index)
 
     def _allocate_fields(self):
         """The terms' per-particle fields: rows of ``state.extra``, set to their initial values."""
@@ -546,8 +573,8 @@ class Simulation:
 
     def energy_growth(self, reading) -> float:
         """(energy now - at the start) / budget (-); NaN where it is not checked: with wavemakers
-        (their work is not known) or without a budget."""
-        if self.wavemakers or not self._energy_budget > 0.0:
+        or pumps (their work is not known) or without a budget."""
+        if self.wavemakers or self.pumps or not self._energy_budget > 0.0:
             return math.nan
         return (reading.energy - self._energy0) / self._energy_budget
 
@@ -737,6 +764,8 @@ class Simulation:
             self.filter_density()
         if self.step_count % exp.stability.check_every == 0:
             self.check()
+        for pump in self.pumps:
+            pump.step(self)
         if exp.stability.monitor_every and self.step_count % exp.stability.monitor_every == 0:
             self.watch()
         self.on_step()

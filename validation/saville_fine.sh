@@ -6,6 +6,8 @@
 #   DXS=0.07 validation/saville_fine.sh 2   # one level only
 #   METHOD=sphysics DXS=0.2,0.14,0.1 validation/saville_fine.sh 1   # a preset of sphframe/study.py
 #                                           # (out validation/results/saville_c1_sphysics)
+#   PUMP=0.3 DXS=0.1 validation/saville_fine.sh 1   # the overtopped water pumped back into the flume
+#                                           # at 0.3 m^3/s/m (out validation/results/saville_c1_pump)
 # Options after CONFIG go to `sphframe sweep` (`--cached-only` writes the table of the finished runs).
 # The same command again resumes a cut run from its last checkpoint (every 5 min of wall time) and
 # skips finished ones.  Then the table and the GCI (docs/validation.md, "Saville: convergence"):
@@ -28,11 +30,17 @@ declare -A END=([1]=45.0 [2]=45.0 [3]=45.0 [4]=50.0)       # s: 4 first overtops
 [ -n "${CFG[$c]+x}" ] || { echo "CONFIG: $c is not a Saville configuration; give 1, 2, 3 or 4" >&2; exit 2; }
 m=${METHOD:-recommended}
 case $m in recommended) out=validation/results/saville_c${c}_fine ;; *) out=validation/results/saville_c${c}_$m ;; esac
+pump=()   # the reservoir's water returned onto the surface between the flat's end and x = 5.5 m,
+          # clear of the paddle's stroke (0.62 m) and of the gauges at 1.5 and 6 m
+if [ -n "${PUMP:-}" ]; then
+  pump=(--set "scene.0.pump={intake: reservoir, outlet: [2.0, 5.5], rate: $PUMP}")
+  out=validation/results/saville_c${c}_pump; [ "$m" = recommended ] || out=${out}_$m
+fi
 mkdir -p "$out"
 sphframe sweep examples/saville_1to3.yaml --grid "dx=${DXS:-0.05,0.07}" \
   --method "$m" \
   --set "time.end=${END[$c]}" --set output.snapshots=false --set checkpoint.wall_interval=300 \
-  --set "probes.0.x=[${GAUGES[$c]}]" ${CFG[$c]} \
+  --set "probes.0.x=[${GAUGES[$c]}]" ${CFG[$c]} "${pump[@]}" \
   --metric mu:n1=2,n2=6,period=4.73,height=1.0 --metric sigma:n1=2,n2=6,period=4.73,height=1.0 \
   --metric gauge_height:column=eta_x6,n1=2,n2=6 \
   --metric "gauge_height:column=eta_x${TOE[$c]},n1=2,n2=6,name=H_toe" \
