@@ -46,8 +46,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from .config import ExperimentError, apply_override, format_errors, read_file, term_configs, validate
 
 #: modules whose source decides what a run computes (with the plugins it uses): part of the run key
-_RUN_MODULES = ("context", "engine", "flume", "interfaces", "neighbours", "particles", "scene", "simulation",
-                "terms")
+_RUN_MODULES = ("context", "engine", "flume", "interfaces", "neighbours", "particles", "pump", "scene",
+                "simulation", "terms")
 
 
 class SweepSpec(BaseModel):
