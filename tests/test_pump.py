@@ -144,3 +144,15 @@ def test_bad_pump_on_the_command_line_exits_2(tmp_path):
                        text=True)
     assert r.returncode == 2 and "no segment is labelled 'tank'" in r.stderr
     assert "Traceback" not in r.stderr
+
+
+def test_a_relocated_particle_counts_again_in_first_mode(pumped):
+    sim = pumped[0]
+    probe = next(p for p in sim.probes if p.type_name == "overtopping")
+    i = int(np.flatnonzero(sim.state.kind == FLUID)[0])
+    j = sim.state.pid[i]
+    probe._counted[j] = 1  # as if it had overtopped once already
+    probe._side[j] = -probe._side[j]
+    probe.relocated(sim, np.array([i]))
+    assert probe._counted[j] == 0
+    assert probe._side[j] == (1 if sim.state.pos[0, i] > probe.config.x else -1)
