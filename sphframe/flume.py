@@ -150,9 +150,10 @@ class Pump(_Model):
 
     Every step, fluid particles in the intake (an x range, or the x range of a labelled segment such
     as the ``reservoir``, below ``intake_below``) wait to be pumped; up to ``rate`` x dt of their
-    volume is moved, lowest first, onto the free surface of the outlet stretch (a particle on the
-    lowest column of width dx, one dx above its top particle, with that particle's velocity and the
-    reference density).  Lay the outlet clear of the paddle's stroke and of the gauges.
+    volume is moved, lowest first, onto the free surface of the outlet stretch (a particle on a
+    column of width dx, the lowest one or each in turn, one dx above its top particle, with that
+    particle's velocity and the reference density).  Lay the outlet clear of the paddle's stroke and
+    of the gauges.
     """
 
     intake: _Range | str = Field(description="where the pump draws from: [x_from, x_to] (m), or the "
@@ -163,6 +164,10 @@ class Pump(_Model):
                            "returned onto, clear of the paddle's stroke (at least one dx long)")
     rate: float = Field(gt=0.0, description="pump capacity (m^3/s per m of flume width in 2D); water "
                         "beyond it waits in the intake")
+    placement: Literal["lowest", "in_turn"] = Field(
+        "lowest", description="where on the outlet each particle goes (-): 'lowest', the column whose "
+        "top is lowest (in a wave field it fills the troughs: the Saville waves read 3-6 % lower, "
+        "docs/validation.md); 'in_turn', the columns one after another")
 
     @model_validator(mode="after")
     def _ranges(self):

@@ -4,8 +4,9 @@ A flume's ``pump:`` (``sphframe.flume.Pump``) becomes one :class:`ReturnPump` pe
 step it finds the fluid waiting in the intake (one compiled pass); while there is pump capacity
 (``rate`` x dt of volume, carried over between steps) the lowest waiting particles are moved onto the
 outlet's free surface (one compiled pass that finds the top particle of every column of width dx
-over the outlet, then places the particles one by one on the lowest column, one dx above its top,
-with the top particle's velocity and the reference density).  A moved particle keeps its id and
+over the outlet, then places the particles one by one, one dx above a column's top, with the top
+particle's velocity and the reference density: on the lowest column, or with ``placement: in_turn``
+on the columns in turn, which does not favour the troughs of passing waves).  A moved particle keeps its id and
 mass; the simulation is told (``Simulation.relocated``) so that the Verlet list is rebuilt and
 probes that follow particles (the overtopping section) do not count the jump as a crossing.
 
@@ -37,11 +38,12 @@ def waiting_particles(pos, kind, x0, x1, below, out):
 
 
 @njit(cache=True)
-def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0):
+def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0, in_turn, start):
     """Move the particles ``movers`` onto the free surface of the columns x0 + (k + 1/2) dx,
-    k < n_cols: each onto the column whose top is lowest, one dx above the highest fluid particle
-    within dx of the column's centre line, with that particle's velocity.  Returns the lowest and
-    highest placement heights (m)."""
+    k < n_cols, one dx above the highest fluid particle within dx of the column's centre line, with
+    that particle's velocity: each onto the column whose top is lowest, or (``in_turn``) onto the
+    columns in turn from ``start``.  Returns the lowest and highest placement heights (m) and the
+    column after the last one used."""
     vert = pos.shape[0] - 1
     dim = pos.shape[0]
     top = np.full(n_cols, -np.inf)
@@ -58,10 +60,11 @@ def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0):
                 top[k] = pos[vert, i]
                 src[k] = i
     lo, hi = np.inf, -np.inf
+    k = start
     for m in range(movers.shape[0]):
-        k = int(np.argmin(top))
+        k = (start + m) % n_cols if in_turn else int(np.argmin(top))
         if src[k] < 0:  # a dry column (no water under the outlet there): nothing to stand on
-            return lo, -np.inf
+            return lo, -np.inf, start
         i = movers[m]
         y = top[k] + dx
         pos[0, i] = x0 + (k + 0.5) * dx
@@ -76,7 +79,7 @@ def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0):
             if y > top[j]:
                 top[j] = y
                 src[j] = i
-    return lo, hi
+    return lo, hi, (k + 1) % n_cols
 
 
 class ReturnPump:
@@ -95,6 +98,8 @@ class ReturnPump:
                              f"{ctx.dx:g} m: lengthen it")
         self._o0 = float(o0 + 0.5 * ((o1 - o0) - self._n_cols * ctx.dx))  # the columns centred on it
         self._rho0 = float(ctx.rho0)
+        self._in_turn = cfg.placement == "in_turn"
+        self.next_column = 0  # in_turn: the outlet column the next particle goes to
         self._idx = np.zeros(n_particles, np.int64)
         self.credit = 0.0  # pump volume not yet used (m^3/m in 2D)
         self.returned_volume = 0.0  # m^3/m in 2D, since the start
@@ -119,8 +124,9 @@ class ReturnPump:
             return
         movers = waiting[order[:take]].copy()
         moved = float(vol[order[:take]].sum())
-        low, high = place_on_surface(s.pos, s.vel, s.rho, s.kind, movers, self._o0, self._dx,
-                                     self._n_cols, self._rho0)
+        low, high, self.next_column = place_on_surface(s.pos, s.vel, s.rho, s.kind, movers, self._o0,
+                                                       self._dx, self._n_cols, self._rho0, self._in_turn,
+                                                       int(self.next_column))
         if not high > -np.inf:
             sim.fail(f"{self.name}: the outlet [{self._o0:g}, {self._o0 + self._n_cols * self._dx:g}] m "
                      f"has a column with no water under it: lay the outlet over the flume's water")

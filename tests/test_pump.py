@@ -156,3 +156,14 @@ def test_a_relocated_particle_counts_again_in_first_mode(pumped):
     probe.relocated(sim, np.array([i]))
     assert probe._counted[j] == 0
     assert probe._side[j] == (1 if sim.state.pos[0, i] > probe.config.x else -1)
+
+
+def test_in_turn_placement_fills_the_outlet_columns_one_after_another(tmp_path):
+    sim = Simulation(experiment(end=0.08, placement="in_turn"), output_path=tmp_path / "p.h5")
+    sim.run()
+    s, pump = sim.state, sim.pumps[0]
+    moved = (s.kind == FLUID) & (s.pos[0] < 3.2) & (s.pos[1] > 0.5)
+    n = int(moved.sum())
+    assert n == pump.returned >= 2 and pump.next_column == n
+    centres = 0.5 + (np.arange(n) + 0.5) * DX  # the outlet [0.5, 1.5] m holds 20 columns from 0.5 m
+    assert np.allclose(np.sort(s.pos[0, moved]), centres, atol=0.1 * DX)
