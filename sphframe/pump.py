@@ -42,8 +42,8 @@ def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0, in_turn,
     """Move the particles ``movers`` onto the free surface of the columns x0 + (k + 1/2) dx,
     k < n_cols, one dx above the highest fluid particle within dx of the column's centre line, with
     that particle's velocity: each onto the column whose top is lowest, or (``in_turn``) onto the
-    columns in turn from ``start``.  Returns the lowest and highest placement heights (m) and the
-    column after the last one used."""
+    columns in turn from ``start``.  Returns (False, start) at a dry column (no water under the
+    outlet there), else (True, the column after the last one used)."""
     vert = pos.shape[0] - 1
     dim = pos.shape[0]
     top = np.full(n_cols, -np.inf)
@@ -59,12 +59,11 @@ def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0, in_turn,
             if abs(pos[0, i] - (x0 + (k + 0.5) * dx)) <= dx and pos[vert, i] > top[k]:
                 top[k] = pos[vert, i]
                 src[k] = i
-    lo, hi = np.inf, -np.inf
     k = start
     for m in range(movers.shape[0]):
         k = (start + m) % n_cols if in_turn else int(np.argmin(top))
         if src[k] < 0:  # a dry column (no water under the outlet there): nothing to stand on
-            return lo, -np.inf, start
+            return False, start
         i = movers[m]
         y = top[k] + dx
         pos[0, i] = x0 + (k + 0.5) * dx
@@ -74,12 +73,11 @@ def place_on_surface(pos, vel, rho, kind, movers, x0, dx, n_cols, rho0, in_turn,
         for d in range(dim):
             vel[d, i] = vel[d, src[k]]
         rho[i] = rho0
-        lo, hi = min(lo, y), max(hi, y)
         for j in range(max(k - 1, 0), min(k + 2, n_cols)):  # the columns whose reach holds it
             if y > top[j]:
                 top[j] = y
                 src[j] = i
-    return lo, hi, (k + 1) % n_cols
+    return True, (k + 1) % n_cols
 
 
 class ReturnPump:
@@ -124,10 +122,10 @@ class ReturnPump:
             return
         movers = waiting[order[:take]].copy()
         moved = float(vol[order[:take]].sum())
-        low, high, self.next_column = place_on_surface(s.pos, s.vel, s.rho, s.kind, movers, self._o0,
+        placed, self.next_column = place_on_surface(s.pos, s.vel, s.rho, s.kind, movers, self._o0,
                                                        self._dx, self._n_cols, self._rho0, self._in_turn,
                                                        int(self.next_column))
-        if not high > -np.inf:
+        if not placed:
             sim.fail(f"{self.name}: the outlet [{self._o0:g}, {self._o0 + self._n_cols * self._dx:g}] m "
                      f"has a column with no water under it: lay the outlet over the flume's water")
         self.credit -= moved
