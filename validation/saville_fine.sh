@@ -33,7 +33,7 @@ declare -A END=([1]=45.0 [2]=45.0 [3]=45.0 [4]=50.0)       # s: 4 first overtops
 m=${METHOD:-recommended}
 case $m in recommended) out=validation/results/saville_c${c}_fine ;; *) out=validation/results/saville_c${c}_$m ;; esac
 pump=()   # the reservoir's water returned onto the surface between the flat's end and x = 5.5 m,
-          # clear of the paddle's stroke (0.62 m) and of the gauges at 1.5 and 6 m
+          # clear of the paddle's reach (its amplitude, 0.624 m from x = 0) and of the gauges at 1.5 and 6 m
 if [ -n "${PUMP:-}" ]; then
   pl=${PLACEMENT:-lowest}
   pump=(--set "scene.0.pump={intake: reservoir, outlet: [2.0, 5.5], rate: $PUMP, placement: $pl}")
