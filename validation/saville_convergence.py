@@ -6,7 +6,8 @@
 
 Reads the ``results.csv`` of each sweep folder (``sphframe converge validation/saville_convergence.yaml``
 or ``sphframe sweep examples/saville_1to3.yaml --grid dx=...``); ``FOLDER:CONFIG`` names the
-configuration of a folder whose rows have no ``config`` column.  A later folder's row replaces an
+configuration of a folder whose rows have no ``config`` column; ``FOLDER:CONFIG:LABEL`` also appends
+LABEL to the method (``validation/results/saville_c2_pump_in_turn:2:pump_in_turn``).  A later folder's row replaces an
 earlier one of the same configuration, method and dx.  Writes ``validation/results/saville_convergence.csv``
 (columns config, method, dx, particles, mu, sigma, wall_s, threads, then sigma_over_mu, gauge H at
 6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
@@ -48,8 +49,12 @@ def num(v):
 
 
 def folder_rows(spec: str) -> list[dict]:
-    """The finished rows of one sweep folder, ``FOLDER`` or ``FOLDER:CONFIG``, in the CSV's columns."""
-    folder, _, config = spec.partition(":")
+    """The finished rows of one sweep folder, ``FOLDER``, ``FOLDER:CONFIG`` or ``FOLDER:CONFIG:LABEL``,
+    in the CSV's columns.  A LABEL is appended to the method (``recommended+pump_in_turn``), so the
+    runs of a variant (a pump, a longer flat) stay rows of their own instead of replacing the
+    method's rows at the same dx."""
+    folder, _, rest = spec.partition(":")
+    config, _, label = rest.partition(":")
     out = []
     for r in read(Path(folder) / "results.csv"):
         if r["status"] == "pending":
@@ -58,7 +63,8 @@ def folder_rows(spec: str) -> list[dict]:
             fail(f"folders: the rows of {folder} have no config column; name it as {folder}:CONFIG")
         mu, sigma = num(r["mu"]), num(r["sigma"])
         som = r.get("sigma_over_mu") or (sigma / mu if mu else float("nan"))
-        out.append(dict(config=r.get("config") or config, method=r.get("method", ""), dx=r["dx"],
+        method = r.get("method", "") + (f"+{label}" if label else "")
+        out.append(dict(config=r.get("config") or config, method=method, dx=r["dx"],
                         particles=r["particles"], mu=r["mu"], sigma=r["sigma"], wall_s=r["wall_s"],
                         threads=r["threads"], sigma_over_mu=som, gauge_H_6m=r["gauge_height"],
                         H_toe=r.get("H_toe", ""),
@@ -105,7 +111,7 @@ def print_gci(out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("folders", nargs="+", help="sweep folders, FOLDER or FOLDER:CONFIG")
+    ap.add_argument("folders", nargs="+", help="sweep folders, FOLDER, FOLDER:CONFIG or FOLDER:CONFIG:LABEL")
     ap.add_argument("--csv", type=Path, default=ROOT / "validation" / "results" / "saville_convergence.csv")
     a = ap.parse_args()
     for spec in a.folders:
