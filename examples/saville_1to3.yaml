@@ -38,7 +38,7 @@
 # the record of the gauge 0.5 m past the outlet into short waves (docs/validation.md, "the overtopped
 # water returned by a pump" and "the pump's outlet in turn").  At dx 0.05 with the recommended physics
 # and placement in_turn, mu / paper is 0.88 / 0.89 / 0.96 on configurations 1 / 2 / 3 (0.77 / 0.77 /
-# 0.85 without the pump): returning the water is most of what separated these runs from the paper.
+# 0.85 without the pump): returning the water closes half to three quarters of the gap to the paper.
 name: saville_1to3
 dx: 0.05                       # m (paper); --set dx=0.1 for a quick look
 sound_speed_coefficient: 16    # c0 = 16 sqrt(g 3.0) = 86.8 m/s (SPHysics beach cases; the paper's mean dt 1.3e-4 s)

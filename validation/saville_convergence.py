@@ -7,8 +7,8 @@
 Reads the ``results.csv`` of each sweep folder (``sphframe converge validation/saville_convergence.yaml``
 or ``sphframe sweep examples/saville_1to3.yaml --grid dx=...``); ``FOLDER:CONFIG`` names the
 configuration of a folder whose rows have no ``config`` column; ``FOLDER:CONFIG:LABEL`` also appends
-LABEL to the method (``validation/results/saville_c2_pump_in_turn:2:pump_in_turn``).  A later folder's row replaces an
-earlier one of the same configuration, method and dx.  Writes ``validation/results/saville_convergence.csv``
+LABEL to the method (``validation/results/saville_c2_pump_in_turn:2:pump_in_turn``).  A later
+folder's row replaces an earlier one of the same configuration, method and dx.  Writes ``validation/results/saville_convergence.csv``
 (columns config, method, dx, particles, mu, sigma, wall_s, threads, then sigma_over_mu, gauge H at
 6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
 sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m); then, per
