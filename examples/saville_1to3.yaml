@@ -37,8 +37,9 @@
 # placement, lowest, fills the troughs over the outlet (waves 3-6 % lower).  At dx 0.1, in_turn breaks
 # the record of the gauge 0.5 m past the outlet into short waves (docs/validation.md, "the overtopped
 # water returned by a pump" and "the pump's outlet in turn").  At dx 0.05 with the recommended physics
-# and placement in_turn, mu / paper is 0.88 / 0.89 / 0.96 on configurations 1 / 2 / 3 (0.77 / 0.77 /
-# 0.85 without the pump): returning the water closes half to three quarters of the gap to the paper.
+# and placement in_turn, mu / paper is 0.89 / 0.89 / 0.96 / 0.93 on configurations 1 / 2 / 3 / 4 (0.77 /
+# 0.77 / 0.85 / 0.92 without the pump): returning the water closes half to three quarters of the gap
+# on 1-3 and moves 4 by 1 % (docs/validation.md, "the paper's Table 2 side by side").
 name: saville_1to3
 dx: 0.05                       # m (paper); --set dx=0.1 for a quick look
 sound_speed_coefficient: 16    # c0 = 16 sqrt(g 3.0) = 86.8 m/s (SPHysics beach cases; the paper's mean dt 1.3e-4 s)
