@@ -8,9 +8,10 @@ Reads the ``results.csv`` of each sweep folder (``sphframe converge validation/s
 or ``sphframe sweep examples/saville_1to3.yaml --grid dx=...``); ``FOLDER:CONFIG`` names the
 configuration of a folder whose rows have no ``config`` column; ``FOLDER:CONFIG:LABEL`` also appends
 LABEL to the method (``validation/results/saville_c2_pump_in_turn:2:pump_in_turn``).  A later
-folder's row replaces an earlier one of the same configuration, method and dx.  Rows already in the
-CSV from folders not named are kept (so a call with one folder updates its rows and loses no
-others).  Writes ``validation/results/saville_convergence.csv``
+folder's row replaces an earlier one of the same configuration, method and dx, so the order of the
+folders matters and the table is rebuilt whole: a call that names fewer folders than the CSV holds
+rows of stops (exit 2) rather than drop them; name them all (the command in docs/validation.md, "the
+paper's Table 2 side by side") or write elsewhere with ``--csv``.  Writes ``validation/results/saville_convergence.csv``
 (columns config, method, dx, particles, mu, sigma, wall_s, threads, then sigma_over_mu, gauge H at
 6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
 sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m); then, per
@@ -74,9 +75,9 @@ def folder_rows(spec: str) -> list[dict]:
     return out
 
 
-def merged(specs, kept=()) -> list[dict]:
-    """The rows of the folders in ``specs`` (a later one wins on config, method and dx), over ``kept``."""
-    rows = {(r["config"], r["method"], num(r["dx"])): r for r in kept}
+def merged(specs) -> list[dict]:
+    """The rows of the folders in ``specs``; a later folder wins on config, method and dx."""
+    rows = {}
     for spec in specs:
         for r in folder_rows(spec):
             rows[(r["config"], r["method"], num(r["dx"]))] = r
@@ -121,19 +122,11 @@ def main():
         if not (Path(spec.partition(":")[0]) / "results.csv").exists():
             fail(f"folders: {spec} has no results.csv; pass a sweep folder (e.g. validation/results/saville_convergence)")
     named = {Path(spec.partition(":")[0]).name for spec in a.folders}
-    kept = []
-    if a.csv.exists():  # a call with fewer folders must not drop the others' rows from the table
-        with open(a.csv, newline="") as f:
-            reader = csv.DictReader(f)
-            if not {"config", "method", "dx", "folder"} <= set(reader.fieldnames or ()):
-                fail(f"--csv: {a.csv} is not a table of this script (no config, method, dx, folder "
-                     f"columns); name a new file or this script's own CSV")
-            kept = [r for r in reader if r["folder"] not in named]
-    out = merged(a.folders, kept)
-    if kept:
-        others = sorted({r["folder"] for r in kept})
-        print(f"kept {len(kept)} rows of {a.csv.name} from folders not named here: {', '.join(others)} "
-              f"(delete the file to drop them)", file=sys.stderr)
+    left_out = sorted({r.get("folder") or "?" for r in (read(a.csv) if a.csv.exists() else [])} - named)
+    if left_out:  # the table is rebuilt whole: a shorter call would drop these folders' rows
+        fail(f"folders: {a.csv} holds rows of {len(left_out)} folders not named here ({', '.join(left_out)}); "
+             f"name them too (the command in docs/validation.md, Table 2 side by side) or write elsewhere with --csv")
+    out = merged(a.folders)
     with open(a.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(out[0]))
         w.writeheader()
