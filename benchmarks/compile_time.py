@@ -23,8 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 CHILD = """
 import sys, time, numba
 numba.set_num_threads(int(sys.argv[1]))
-from sphframe.config import load_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import load_experiment
+from sphframe.run.simulation import Simulation
 exp = load_experiment(sys.argv[2], ["dx=" + sys.argv[3], "time.end=0.002", "output.snapshots=false",
                                     "probes=[]", "output.path=" + sys.argv[4]])
 t = time.perf_counter()

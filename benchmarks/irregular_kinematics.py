@@ -18,7 +18,7 @@ from numba import njit
 
 from sphframe.analysis import linear
 from sphframe.analysis.spectra import random_phase_components
-from sphframe.context import BuildContext
+from sphframe.core.context import BuildContext
 from sphframe_plugins.wavemakers import _ramp, piston_kinematics
 from sphframe.registry import get_registry
 

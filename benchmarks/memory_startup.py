@@ -29,8 +29,8 @@ def child(n_fluid: int):
 
     import numpy as np
 
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation
 
     dx = L / np.sqrt(n_fluid / 2.0)
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",

@@ -1,4 +1,4 @@
-"""Cost of the early-warning monitor (sphframe.monitor) against the time step it watches.
+"""Cost of the early-warning monitor (sphframe.run.monitor) against the time step it watches.
 
     python benchmarks/monitor_cost.py [--dx 0.00365] [--steps 200] [--every 10]
 
@@ -35,8 +35,8 @@ def main():
 
     import numba
 
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation
 
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
                           [f"dx={args.dx}", "stability.monitor_every=0", "integrator.cfl=0.2", "probes=[]"])

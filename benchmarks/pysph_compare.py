@@ -186,8 +186,8 @@ def run_sphframe(n_side: int, t_end: float, threads: int, overrides=()):
     global REVISION
     if REVISION == "?":
         REVISION = sphframe_revision()  # taken when sphframe is first imported
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation
     import numba
 
     dx = SF_L / n_side

@@ -35,8 +35,8 @@ def overrides(dx, end):
 def serial(cfls, dx, end, folder):
     import numba
 
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation
 
     numba.set_num_threads(1)
     t0, inside = time.perf_counter(), 0.0
@@ -48,7 +48,7 @@ def serial(cfls, dx, end, folder):
 
 
 def sweep(cfls, dx, end, workers, folder):
-    from sphframe.sweep import SweepSpec, run_sweep
+    from sphframe.studies.sweep import SweepSpec, run_sweep
 
     spec = SweepSpec(experiment=DAM, set=overrides(dx, end), grid={"integrator.cfl": list(cfls)},
                      metrics=["front_rms"], workers=workers, threads_per_worker=1)

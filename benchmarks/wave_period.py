@@ -31,8 +31,8 @@ def main():
     ap.add_argument("--set", action="append", default=[], help="experiment override, e.g. fast_math=true")
     args = ap.parse_args()
     os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation
 
     period = 4.73
     if args.period:

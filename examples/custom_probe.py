@@ -49,7 +49,7 @@ def main(end=0.1, dx=0.0073, output="custom_probe.h5"):
                                    [f"dx={dx}", f"time.end={end}", f"output.path={output}"])
     sim = sphframe.Simulation(exp, probes=[CentreOfMass()])
     sim.run()
-    from sphframe.output import read_probe
+    from sphframe.run.output import read_probe
 
     columns, data = read_probe(sim.output_path(), "centre_of_mass")
     return columns, data

@@ -34,7 +34,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field
 
-from sphframe.config import ExperimentError
+from sphframe.errors import ExperimentError
 from sphframe.limits import StrictModel
 
 from .gauges import column_thickness

@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, field_validator
 
-from sphframe.config import ExperimentError
+from sphframe.errors import ExperimentError
 from sphframe.interfaces import PluginConfig, Probe
 from sphframe.registry import hookimpl
 

@@ -296,7 +296,7 @@ class HydrostaticError(Metric):
     Config = HydrostaticConfig
 
     def compute(self, run):
-        from sphframe.output import open_run
+        from sphframe.run.output import open_run
 
         with open_run(run.path) as f:
             keys = sorted(f["snapshots"]) if "snapshots" in f else []
@@ -318,7 +318,7 @@ class HydrostaticError(Metric):
         return float(np.sqrt(np.mean((p[inner] - ref) ** 2) / np.mean(ref**2)))
 
 
-# ---- stability (sphframe.outcomes) ----------------------------------------------------------------
+# ---- stability (sphframe.analysis.outcomes) ----------------------------------------------------------------
 class _OutcomeConfig(MetricConfig):
     clump: float = Field(0.5, gt=0.0, description="pairs closer than this many dx are a clump (-)")
     noise: float = Field(1.0e-3, gt=0.0, description="RMS local density scatter over rho0 that is noisy (-)")
@@ -327,7 +327,7 @@ class _OutcomeConfig(MetricConfig):
 
 
 class _Outcome(Metric):
-    """Base of the stability metrics: sphframe.outcomes.classify of the run, shared by them; the
+    """Base of the stability metrics: sphframe.analysis.outcomes.classify of the run, shared by them; the
     value is the ``attribute`` of the Classification."""
 
     attribute = "min_pair"
@@ -339,7 +339,7 @@ class _Outcome(Metric):
         return value
 
     def classification(self, run):
-        from sphframe.outcomes import Thresholds, classify
+        from sphframe.analysis.outcomes import Thresholds, classify
 
         key = ("outcome", self.config.clump, self.config.noise, self.config.paired)
         if key not in run.memo:
@@ -353,13 +353,13 @@ class OutcomeConfig(_OutcomeConfig):
 
 class Outcome(_Outcome):
     """The run's outcome as its severity: 0 stable, 1 noisy, 2 clumped, 3 lost, 4 penetrated,
-    5 blew_up (sphframe.outcomes; ``classify(path)`` gives every event with its first time) (-)."""
+    5 blew_up (sphframe.analysis.outcomes; ``classify(path)`` gives every event with its first time) (-)."""
 
     type_name = "outcome"
     Config = OutcomeConfig
 
     def compute(self, run):
-        from sphframe.outcomes import SEVERITY
+        from sphframe.analysis.outcomes import SEVERITY
 
         return float(SEVERITY.index(self.classification(run).outcome))
 

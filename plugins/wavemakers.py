@@ -56,7 +56,7 @@ from numba import njit
 from pydantic import Field, model_validator
 
 from sphframe.analysis import linear
-from sphframe.config import ExperimentError
+from sphframe.errors import ExperimentError
 from sphframe.interfaces import PluginConfig, Wavemaker
 from sphframe.limits import MAX_SAMPLES
 from sphframe.registry import hookimpl

@@ -1,8 +1,8 @@
 """Convenience entry points for scripts."""
 from __future__ import annotations
 
-from .config import load_experiment
-from .simulation import Simulation
+from sphframe.experiment.config import load_experiment
+from sphframe.run.simulation import Simulation
 
 
 def run_experiment(path, overrides=(), probes=(), progress=None, **kwargs):

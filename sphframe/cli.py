@@ -15,9 +15,9 @@ import sys
 import textwrap
 import traceback
 
-from .config import ExperimentError, load_experiment
-from .sweep import fmt_duration as _fmt_time
-from .study import PRESETS
+from sphframe.experiment.config import ExperimentError, load_experiment
+from sphframe.studies.sweep import fmt_duration as _fmt_time
+from sphframe.experiment.presets import PRESETS
 
 
 def _progress_printer(stream):
@@ -61,9 +61,9 @@ def _resume_command(args) -> str:
 
 
 def cmd_run(args) -> int:
-    from .checkpoint import check_resume
-    from .output import DiskFull
-    from .simulation import RunInterrupted, Simulation, SimulationError, output_path_of
+    from sphframe.run.checkpoint import check_resume
+    from sphframe.run.output import DiskFull
+    from sphframe.run.simulation import RunInterrupted, Simulation, SimulationError, output_path_of
 
     exp = load_experiment(args.experiment, args.set)
     if args.resume:
@@ -105,7 +105,7 @@ def cmd_run(args) -> int:
 def cmd_validate(args) -> int:
     exp = load_experiment(args.experiment, args.set)
     if args.build:
-        from .simulation import Simulation
+        from sphframe.run.simulation import Simulation
 
         sim = Simulation(exp)
         print(f"{args.experiment}: valid; {sim.state.n} particles ({sim.state.count(0)} fluid)")
@@ -115,7 +115,7 @@ def cmd_validate(args) -> int:
 
 
 def cmd_plugins(args) -> int:
-    from .registry import get_registry
+    from sphframe.registry import get_registry
 
     reg = get_registry()
     for info in reg.all():
@@ -136,11 +136,11 @@ def cmd_plugins(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from .config import schema
+    from sphframe.experiment.config import schema
 
     text = json.dumps(schema(), indent=2)
     if args.output:
-        from .output import OutputError
+        from sphframe.run.output import OutputError
 
         try:
             with open(args.output, "w") as f:
@@ -169,7 +169,7 @@ def _columns(text: str) -> list[str]:
 
 
 def cmd_analyse(args) -> int:
-    from .analysis.run import RunAnalysisError, analyse_run
+    from sphframe.analysis.run import RunAnalysisError, analyse_run
 
     result = analyse_run(args.run, n1=args.n1, n2=args.n2, period=args.period, height=args.height,
                          wave_times=args.wave_times, hm0=args.hm0, cot_alpha=args.cot_alpha, rc=args.rc,
@@ -190,7 +190,7 @@ def cmd_analyse(args) -> int:
 def cmd_render(args) -> int:
     from pathlib import Path
 
-    from .render import plot_probes, render_run
+    from sphframe.analysis.render import plot_probes, render_run
 
     out = Path(args.out) if args.out else Path(args.run).parent / f"{Path(args.run).stem}_frames"
     if args.probes:
@@ -206,7 +206,7 @@ def cmd_render(args) -> int:
 def cmd_study(args) -> int:
     from pathlib import Path
 
-    from .study import Method, run_study
+    from sphframe.studies.study import Method, run_study
 
     try:
         methods = [Method.parse(m) for m in (args.method or ["paper"])]
@@ -223,8 +223,8 @@ def sweep_spec_from_args(args):
     with the options; also (spec, base folder of its relative paths)."""
     from pathlib import Path
 
-    from .study import Method
-    from .sweep import SweepSpec, is_sweep_file, load_sweep, parse_axis, parse_metric
+    from sphframe.studies.study import Method
+    from sphframe.studies.sweep import SweepSpec, is_sweep_file, load_sweep, parse_axis, parse_metric
 
     if is_sweep_file(args.experiment):
         spec, base = load_sweep(args.experiment)
@@ -250,13 +250,13 @@ def sweep_spec_from_args(args):
     try:
         return SweepSpec.model_validate(data), base
     except Exception as exc:  # pydantic's ValidationError
-        from .config import format_errors
+        from sphframe.experiment.config import format_errors
 
         raise ExperimentError(format_errors(exc, "sweep")) from None
 
 
 def cmd_sweep(args) -> int:
-    from .sweep import run_sweep
+    from sphframe.studies.sweep import run_sweep
 
     spec, base = sweep_spec_from_args(args)
     if not spec.grid and not spec.methods:
@@ -268,7 +268,7 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_converge(args) -> int:
-    from .converge import ladder, report, run_convergence
+    from sphframe.studies.converge import ladder, report, run_convergence
 
     spec, base = sweep_spec_from_args(args)
     if "dx" in spec.grid:
@@ -281,8 +281,8 @@ def cmd_converge(args) -> int:
 
 
 def cmd_stability(args) -> int:
-    from .outcomes import Thresholds
-    from .stability import restate, run_stability
+    from sphframe.analysis.outcomes import Thresholds
+    from sphframe.studies.stability import restate, run_stability
 
     accept = [a.strip() for a in args.accept.split(",") if a.strip()]
     if not 0.0 <= args.paired < 1.0:
@@ -461,7 +461,7 @@ def build_parser() -> argparse.ArgumentParser:
     sb = sub.add_parser("stability", help="stability map: outcomes over axes and methods, the stable envelope",
                         description="Runs EXP over the axes (every combination) for each method (a sweep: cached, "
                         "resumable), classifies each run (stable, noisy, clumped, lost, penetrated, blew_up; "
-                        "sphframe/outcomes.py) and gives, per method, the largest acceptable value of the first "
+                        "sphframe/analysis/outcomes.py) and gives, per method, the largest acceptable value of the first "
                         "axis (docs/stability.md).  Runs need snapshots for the clump and noise measures.")
     sb.add_argument("experiment", help="experiment file, or sweep file (YAML/TOML with `experiment:`)")
     sb.add_argument("--axis", dest="grid", action="append", default=[], metavar="PATH=V1,V2,...",
@@ -490,9 +490,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
-    from .analysis.run import RunAnalysisError
-    from .output import OutputError
-    from .render import RenderError
+    from sphframe.analysis.run import RunAnalysisError
+    from sphframe.run.output import OutputError
+    from sphframe.analysis.render import RenderError
 
     args = build_parser().parse_args(argv)
     try:

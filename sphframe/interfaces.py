@@ -42,11 +42,11 @@ from typing import TYPE_CHECKING, Any, Callable, ClassVar
 import numpy as np
 from pydantic import ConfigDict, Field
 
-from .limits import StrictModel
+from sphframe.limits import StrictModel
 
 if TYPE_CHECKING:  # pragma: no cover
-    from .context import BuildContext
-    from .simulation import Simulation
+    from sphframe.core.context import BuildContext
+    from sphframe.run.simulation import Simulation
 
 
 class PluginConfig(StrictModel):

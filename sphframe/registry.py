@@ -24,8 +24,8 @@ from importlib import metadata
 
 import pluggy
 
-from .errors import PluginBuildError
-from .interfaces import FAMILIES, Plugin
+from sphframe.errors import PluginBuildError
+from sphframe.interfaces import FAMILIES, Plugin
 
 PROJECT = "sphframe"
 ENTRY_POINT_GROUP = "sphframe"
@@ -255,7 +255,7 @@ def plugin_code(plugin, action: str, registry: Registry | None = None):
     one-line :class:`PluginBuildError` naming the plugin, its distribution, ``action`` and the
     message (the original is chained as its cause).  An ExperimentError, already a message for the
     user, passes unchanged."""
-    from .errors import ExperimentError
+    from sphframe.errors import ExperimentError
 
     try:
         yield

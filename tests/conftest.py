@@ -18,7 +18,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def load_csv(name):
     """Reference CSV from validation/data (the same reader the study and validation scripts use)."""
-    from sphframe.study import reference_data
+    from sphframe.studies.study import reference_data
 
     return reference_data(name)
 

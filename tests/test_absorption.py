@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 
 from sphframe.analysis import linear
-from sphframe.config import ExperimentError, make_experiment
-from sphframe.particles import FLUID
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import ExperimentError, make_experiment
+from sphframe.core.particles import FLUID
+from sphframe.run.simulation import Simulation
 from sphframe_plugins.awas import (ETA_M, ETA_T, STATE, U_CORR, X_CORR, Absorber, AwasConfig,
                                    absorbing_piston_kinematics, awas_gain, awas_velocity)
 from sphframe_plugins.terms import sponge_coefficient
@@ -186,7 +186,7 @@ def test_piston_near_field_satisfies_the_paddle_condition():
 def test_irregular_target_is_the_sum_of_the_components_near_fields():
     """irregular_piston's AWAS target on its grid equals the direct sum over the components of
     A_n [T_n cos(w_n t + phi_n - k_n x) + E_n(x) sin(w_n t + phi_n)]."""
-    from sphframe.context import BuildContext
+    from sphframe.core.context import BuildContext
     from sphframe_plugins.wavemakers import IrregularPiston, compile_signal, spectral_target
 
     wm = IrregularPiston(IrregularPiston.Config(spectrum="jonswap", hm0=0.05, tp=1.5, seed=3, n_components=40,

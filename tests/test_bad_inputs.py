@@ -426,9 +426,9 @@ def test_sampling_interval_bounds(tmp_path, capsys, case):
 
 
 def test_user_probe_interval_is_bounded(tmp_path):
-    from sphframe.config import ExperimentError, load_experiment
+    from sphframe.experiment.config import ExperimentError, load_experiment
     from sphframe.interfaces import PluginConfig, Probe
-    from sphframe.simulation import Simulation
+    from sphframe.run.simulation import Simulation
 
     class TinyConfig(PluginConfig):
         type: Literal["tiny"] = "tiny"
@@ -503,9 +503,9 @@ BEFORE_BUILD = {
 @pytest.mark.parametrize("case", list(BEFORE_BUILD))
 def test_size_guards_run_before_any_allocation(tmp_path, monkeypatch, case):
     """The particle estimate and the cell count refuse the scene before the scene builder runs."""
-    from sphframe import scene
-    from sphframe.config import ExperimentError, load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment import scene
+    from sphframe.experiment.config import ExperimentError, load_experiment
+    from sphframe.run.simulation import Simulation
 
     def never(*args, **kwargs):
         raise AssertionError("the scene was built")
@@ -519,9 +519,9 @@ def test_size_guards_run_before_any_allocation(tmp_path, monkeypatch, case):
 
 
 def test_estimate_is_close_to_the_built_count(tmp_path):
-    from sphframe.config import load_experiment
-    from sphframe.scene import estimate_particles
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.experiment.scene import estimate_particles
+    from sphframe.run.simulation import Simulation
 
     exp = load_experiment(write(tmp_path, mutated(BASE, "dx", 0.005)))
     sim = Simulation(exp)
@@ -586,7 +586,7 @@ def test_read_only_target_with_overwrite(tmp_path, capsys):
 
 def test_h5py_refusing_the_target_is_reported(tmp_path, capsys, monkeypatch):
     """What a read-only target with --overwrite gives a user who is not root."""
-    from sphframe import output
+    from sphframe.run import output
 
     def refuse(path, mode):
         raise PermissionError(errno.EACCES, "Unable to synchronously create file (unable to open file:\n"
@@ -677,7 +677,7 @@ def test_render_into_a_file(tmp_path, capsys):
 
 
 def test_read_probe_names_a_missing_probe(tmp_path):
-    from sphframe.output import OutputError, read_probe
+    from sphframe.run.output import OutputError, read_probe
 
     run = _run_file(tmp_path / "good.h5")
     with pytest.raises(OutputError, match="no probe named 'nope'.*gauge"):
@@ -686,7 +686,7 @@ def test_read_probe_names_a_missing_probe(tmp_path):
 
 # ---- one mechanism for every configuration model ------------------------------------------------------
 def test_every_config_model_is_strict(registry):
-    from sphframe import config, flume
+    from sphframe.experiment import config, flume
     from sphframe.limits import StrictModel
 
     models = [m for fam in registry.plugins for m in registry.config_models(fam)]

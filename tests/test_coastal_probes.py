@@ -8,7 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sphframe.particles import FLUID, PADDLE, WALL, ParticleArrays
+from sphframe.core.particles import FLUID, PADDLE, WALL, ParticleArrays
 from sphframe_plugins.coastal_probes import Monitor, Overtopping, WallForce
 
 RHO0, G = 1000.0, 9.81
@@ -262,8 +262,8 @@ SECTION = 16.5 * TANK_DX  # exactly on the initial lattice column at x = 0.20625
 
 @pytest.fixture(scope="module")
 def still_run(tmp_path_factory):
-    from sphframe.config import make_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import make_experiment
+    from sphframe.run.simulation import Simulation
 
     out = tmp_path_factory.mktemp("coastal") / "still.h5"
     top = 1.5 * TANK_H
@@ -286,7 +286,7 @@ def still_run(tmp_path_factory):
 
 
 def _probe(out, name):
-    from sphframe.output import read_probe
+    from sphframe.run.output import read_probe
 
     cols, data = read_probe(out, name)
     return {c: data[:, k] for k, c in enumerate(cols)}

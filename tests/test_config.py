@@ -6,7 +6,7 @@ import textwrap
 
 import pytest
 
-from sphframe.config import ExperimentError, apply_override, load_experiment, make_experiment, schema
+from sphframe.experiment.config import ExperimentError, apply_override, load_experiment, make_experiment, schema
 
 GOOD = textwrap.dedent("""
     name: tank
@@ -79,7 +79,7 @@ def test_an_appending_override_keeps_the_list_and_adds_to_it():
 
 
 def test_python_api_builds_the_same_experiment(tmp_path):
-    from sphframe.config import FluidBlock, Tank
+    from sphframe.experiment.config import FluidBlock, Tank
 
     exp = make_experiment(name="tank", dx=0.02, scene=[Tank(lower=[0, 0], upper=[0.4, 0.4]),
                                                        FluidBlock(lower=[0, 0], upper=[0.2, 0.2])],
@@ -127,7 +127,7 @@ def test_missing_required_field(tmp_path):
 
 
 def test_fluid_crossing_a_wall_is_rejected_at_build(tmp_path):
-    from sphframe.simulation import Simulation
+    from sphframe.run.simulation import Simulation
 
     exp = load_experiment(write(tmp_path, GOOD), ["scene.1.upper=[0.6, 0.2]"])
     with pytest.raises(ExperimentError, match=r"scene.1 \(fluid_block\) overlaps scene.0 \(tank\)"):

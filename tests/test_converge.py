@@ -5,10 +5,10 @@ from typing import Literal
 
 import pytest
 
-from sphframe.config import ExperimentError
-from sphframe.converge import ladder, report, run_convergence
+from sphframe.experiment.config import ExperimentError
+from sphframe.studies.converge import ladder, report, run_convergence
 from sphframe.interfaces import Metric, MetricConfig
-from sphframe.sweep import SweepSpec
+from sphframe.studies.sweep import SweepSpec
 
 TANK = dict(name="box", dx=0.02, sound_speed_coefficient=10.0,
             scene=[{"type": "tank", "lower": [0, 0], "upper": [0.2, 0.2]},

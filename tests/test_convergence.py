@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from sphframe.convergence import (convergence_chart, convergence_table, gci_three_levels,
+from sphframe.studies.convergence import (convergence_chart, convergence_table, gci_three_levels,
                                   recommend_level)
 
 
@@ -39,7 +39,7 @@ def test_unequal_ratios_recover_order_and_limit():
 def test_fixed_point_failure_falls_back_to_bisection():
     # r32 > r21^2: Celik's iteration is not a contraction here (it does not converge), the
     # bracketing fallback must still find the order.
-    from sphframe.convergence import _fixed_point
+    from sphframe.studies.convergence import _fixed_point
 
     h = [1.0, 1.1, 3.3]
     phi = power_law(h, 2.0, -0.5, 1.5)

@@ -16,9 +16,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT, load_csv
-from sphframe.config import load_experiment
-from sphframe.output import read_probe
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import load_experiment
+from sphframe.run.output import read_probe
+from sphframe.run.simulation import Simulation
 
 L = 0.146
 

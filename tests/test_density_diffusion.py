@@ -3,8 +3,8 @@ vanishes in the hydrostatic state, and scales with delta."""
 import numpy as np
 import pytest
 
-from sphframe.config import make_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import make_experiment
+from sphframe.run.simulation import Simulation
 
 DX = 0.02
 

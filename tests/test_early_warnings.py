@@ -1,4 +1,4 @@
-"""Early warnings (sphframe.monitor): a run pushed past its envelope warns before it blows up, a
+"""Early warnings (sphframe.run.monitor): a run pushed past its envelope warns before it blows up, a
 settled tank does not warn and is bit-identical without the monitor, warnings_as_errors stops the
 run with the warning, and the monitor's numbers match a brute-force computation."""
 import math
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT  # noqa: F401  (conftest pins one numba thread)
-from sphframe.config import make_experiment
-from sphframe.outcomes import classify
-from sphframe.simulation import Simulation, SimulationError
+from sphframe.experiment.config import make_experiment
+from sphframe.analysis.outcomes import classify
+from sphframe.run.simulation import Simulation, SimulationError
 
 DAM_BREAK = str(ROOT / "examples" / "dam_break_2d.yaml")
 # the first map's blow-up (docs/stability.md): L/dx = 10, c0 = 20 sqrt(gH), CFL 1.0 (test_stability_map's scene)
@@ -47,7 +47,7 @@ def test_a_run_pushed_past_its_envelope_warns_before_it_blows_up(tmp_path, capsy
 
 
 def test_warnings_as_errors_stops_the_run_with_the_warning(tmp_path):
-    from sphframe.config import load_experiment
+    from sphframe.experiment.config import load_experiment
 
     exp = load_experiment(DAM_BREAK, [a for a in PUSHED if a != "--set"] + [
         "stability.warnings_as_errors=true", f"output.path={tmp_path / 'w.h5'}"])

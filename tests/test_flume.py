@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphframe.config import ExperimentError, expand_scene, load_experiment, make_experiment
-from sphframe.flume import Flume
-from sphframe.scene import points_in_polygon, segment_distance
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import ExperimentError, expand_scene, load_experiment, make_experiment
+from sphframe.experiment.flume import Flume
+from sphframe.experiment.scene import points_in_polygon, segment_distance
+from sphframe.run.simulation import Simulation
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -248,7 +248,7 @@ def test_saville_example_configurations(config):
 
 def test_saville_example_runs(tmp_path):
     """A few steps of the coarse quick-look variant: the scene, the paddle and every probe work."""
-    from sphframe.output import read_probe
+    from sphframe.run.output import read_probe
 
     out = tmp_path / "saville.h5"
     exp = load_experiment(EXAMPLES / "saville_1to3.yaml", ["dx=0.1", "time.max_steps=10", f"output.path={out}"])

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from sphframe.config import ExperimentError, make_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import ExperimentError, make_experiment
+from sphframe.run.simulation import Simulation
 
 H0, DX, LENGTH = 0.4, 0.02, 4.0
 GAUGES = [0.7, 1.0, 1.33, 2.05, 2.5, 3.1]

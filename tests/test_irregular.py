@@ -12,8 +12,8 @@ import pytest
 from sphframe.analysis import linear
 from sphframe.analysis import overtopping as ot
 from sphframe.analysis import spectra as sp
-from sphframe.config import ExperimentError, load_experiment, make_experiment
-from sphframe.context import BuildContext
+from sphframe.experiment.config import ExperimentError, load_experiment, make_experiment
+from sphframe.core.context import BuildContext
 from sphframe.registry import get_registry
 
 G = 9.81
@@ -202,7 +202,7 @@ def test_signal_file_uneven_times_with_ramp_and_relative_path(tmp_path):
         "name: filepaddle\ndx: 0.05\ntime: {end: 1.0}\n"
         "scene: [{type: flume, still_water_level: 0.5, segments: [{type: flat, length: 2.0}]}]\n"
         "wavemakers: [{type: irregular_piston, signal_file: sig.txt, tp: 1.3, ramp_periods: 1}]\n")
-    from sphframe.simulation import Simulation
+    from sphframe.run.simulation import Simulation
 
     sim = Simulation(load_experiment(tmp_path / "exp.yaml"))  # sig.txt is next to the experiment file
     (wm,) = sim.wavemakers
@@ -215,7 +215,7 @@ def test_signal_file_uneven_times_with_ramp_and_relative_path(tmp_path):
 def test_signal_file_experiment_survives_its_own_dump(tmp_path):
     """A sweep hands its workers the dumped experiment, every field written out: the defaults of the
     spectrum fields must not read as given beside the signal_file (they did, and every point was invalid)."""
-    from sphframe.config import validate
+    from sphframe.experiment.config import validate
 
     write_signal(tmp_path / "sig.txt", np.linspace(0.0, 2.0, 50), np.zeros(50), header="")
     (tmp_path / "exp.yaml").write_text(
@@ -234,7 +234,7 @@ def test_signal_file_experiment_survives_its_own_dump(tmp_path):
 def test_a_swept_signal_file_resolves_like_sphframe_run_and_its_content_is_in_the_key(tmp_path, monkeypatch):
     """A relative signal_file resolves against the experiment file's folder in a sweep's worker too
     (whatever the worker's directory), and a new signal in the same file is a new run key."""
-    from sphframe.sweep import SweepSpec, expand, prepare, run_point
+    from sphframe.studies.sweep import SweepSpec, expand, prepare, run_point
 
     folder = tmp_path / "case"
     folder.mkdir()
@@ -405,9 +405,9 @@ class Probe:
 
 
 def write_irregular_run(path, toe_x=9.0, section=12.0):
-    """A run file (sphframe.output layout) with a JONSWAP gauge record and tongues overtopping after
+    """A run file (sphframe.run.output layout) with a JONSWAP gauge record and tongues overtopping after
     some of its waves."""
-    from sphframe.output import OutputWriter
+    from sphframe.run.output import OutputWriter
 
     c = sp.random_phase_components("jonswap", 0.1, 1.5, seed=9)
     dt, end = 0.02, 400.0
@@ -483,7 +483,7 @@ def write_reflected_run(path, kr=0.5, hm0=0.1, tp=1.5, depth=0.5, seed=4):
     """A run file whose gauges see an incident JONSWAP sea and its reflection Kr (phase 0.7 rad at x = 0):
     a Mansard-Funke triple at 3.0 / 3.0 + Lp/10 / 3.0 + Lp/4 m and a toe gauge at 5 m, in a flat flume
     scene of depth ``depth``; tongues overtop a section at 8 m after the largest waves."""
-    from sphframe.output import OutputWriter
+    from sphframe.run.output import OutputWriter
 
     lp = linear.wavelength(tp, depth)
     xs = [3.0, round(3.0 + lp / 10, 4), round(3.0 + lp / 4, 4), 5.0]
@@ -563,8 +563,8 @@ def test_analyse_separates_the_incident_sea_for_eurotop(tmp_path, capsys):
 def test_short_flume_run_with_the_irregular_piston(tmp_path):
     """A tiny flat flume (h = 0.3 m, dx = h/6, 1.6 m) driven by a JONSWAP piston for 3 s: the run completes,
     the paddle particles sit where the compiled kinematics puts them, and waves reach the gauges."""
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
+    from sphframe.run.output import read_probe
+    from sphframe.run.simulation import Simulation
 
     start = time.perf_counter()
     out = tmp_path / "irregular_flume.h5"

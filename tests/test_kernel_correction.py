@@ -5,9 +5,9 @@ and over fluid pairs it conserves momentum."""
 import numpy as np
 import pytest
 
-from sphframe.config import make_experiment
-from sphframe.particles import FLUID
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import make_experiment
+from sphframe.core.particles import FLUID
+from sphframe.run.simulation import Simulation
 
 DX = 0.02
 

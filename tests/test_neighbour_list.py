@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from sphframe.config import load_experiment
-from sphframe.particles import FLUID
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import load_experiment
+from sphframe.core.particles import FLUID
+from sphframe.run.simulation import Simulation
 
 L = 0.146
 

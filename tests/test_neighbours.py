@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from sphframe.neighbours import CellGrid, Permuter, bin_particles, neighbour_counts
+from sphframe.core.neighbours import CellGrid, Permuter, bin_particles, neighbour_counts
 
 
 @pytest.mark.parametrize("dim,tile,reach", [(2, 3, 1), (2, 8, 1), (2, 1000, 1), (3, 4, 1), (2, 5, 2),
@@ -60,7 +60,7 @@ def test_convex_corners_do_not_flag_crossings():
 def test_verlet_list_matches_brute_force(dim, wall_rows):
     """build_neighbour_list in 2D and 3D: the pairs within the radius, wall-wall pairs left out, wall
     rows only when asked for; a row too narrow reports its true length."""
-    from sphframe.neighbours import build_neighbour_list
+    from sphframe.core.neighbours import build_neighbour_list
 
     rng = np.random.default_rng(3)
     n = 1200

@@ -4,7 +4,7 @@ import h5py
 import numpy as np
 import pytest
 
-from sphframe.outcomes import classify, snapshot_measures
+from sphframe.analysis.outcomes import classify, snapshot_measures
 
 DX, RHO0 = 0.01, 1000.0
 
@@ -72,7 +72,7 @@ def test_noise_clumps_losses_crossings_and_blow_ups_are_each_seen_with_their_fir
 
 
 def test_a_paired_fraction_threshold_tells_a_few_close_pairs_from_bulk_pairing(tmp_path):
-    from sphframe.outcomes import Thresholds
+    from sphframe.analysis.outcomes import Thresholds
 
     pos = lattice()  # 400 particles
     one = pos.copy()
@@ -99,9 +99,9 @@ def test_measures_skip_removed_particles_and_need_two():
 def test_a_settled_tank_is_stable_and_its_metrics_say_so(tmp_path):
     from conftest import ROOT  # noqa: F401  (conftest pins one numba thread)
     from sphframe.analysis.run import read_run
-    from sphframe.config import make_experiment
-    from sphframe.simulation import Simulation
-    from sphframe.sweep import build_metrics
+    from sphframe.experiment.config import make_experiment
+    from sphframe.run.simulation import Simulation
+    from sphframe.studies.sweep import build_metrics
 
     exp = make_experiment(name="tank", dx=0.02, sound_speed_coefficient=10.0, shepard_every=30,
                           scene=[{"type": "tank", "lower": [0, 0], "upper": [0.4, 0.3]},

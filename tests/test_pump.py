@@ -11,10 +11,10 @@ import h5py
 import numpy as np
 import pytest
 
-from sphframe.config import ExperimentError, make_experiment
+from sphframe.experiment.config import ExperimentError, make_experiment
 from sphframe.analysis.run import read_run
-from sphframe.particles import FLUID
-from sphframe.simulation import Simulation
+from sphframe.core.particles import FLUID
+from sphframe.run.simulation import Simulation
 
 DX = 0.05
 RATE = 0.1  # m^2/s

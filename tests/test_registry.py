@@ -141,8 +141,8 @@ def test_config_model_must_carry_the_type_tag():
 
 def test_third_party_kernel_runs_an_experiment(tmp_path):
     """The demo package's kernel drives a short still-water run through the ordinary config path."""
-    from sphframe.config import make_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import make_experiment
+    from sphframe.run.simulation import Simulation
 
     exp = make_experiment(name="lucy", dx=0.02, kernel={"type": "lucy"}, viscosity={"type": "artificial"},
                           boundary={"type": "dynamic"},

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from sphframe.checkpoint import ResumeError, check_resume, checkpoint_path, experiment_changes
-from sphframe.config import load_experiment
-from sphframe.output import open_run
-from sphframe.simulation import Simulation
+from sphframe.run.checkpoint import ResumeError, check_resume, checkpoint_path, experiment_changes
+from sphframe.experiment.config import load_experiment
+from sphframe.run.output import open_run
+from sphframe.run.simulation import Simulation
 
 DAM = str(ROOT / "examples" / "dam_break_2d.yaml")
 DX = 0.0073

@@ -1,4 +1,4 @@
-"""Run-file analysis (sphframe.analysis.run), rendering (sphframe.render) and the `analyse` and
+"""Run-file analysis (sphframe.analysis.run), rendering (sphframe.analysis.render) and the `analyse` and
 `render` commands, on a synthetic run file with known gauge and overtopping records."""
 import json
 import math
@@ -9,7 +9,7 @@ import pytest
 from sphframe.analysis import eurotop_smooth_slope
 from sphframe.analysis.run import RunAnalysisError, analyse_run
 from sphframe.cli import main
-from sphframe.output import OutputWriter
+from sphframe.run.output import OutputWriter
 
 G = 9.81
 T, H = 3.79, 0.40  # case 3.2 of the paper
@@ -64,7 +64,7 @@ class _Probe:
 
 
 def write_run(path, experiment=None, meta=None, snapshots=True, section=30.0, y_min=CREST, swl=SWL):
-    """A run file in the layout of sphframe.output, with known records."""
+    """A run file in the layout of sphframe.run.output, with known records."""
     w = OutputWriter(path, overwrite=True)
     # particles: a fluid block, a wall below it, a paddle at its left
     xs, ys = np.meshgrid(np.arange(30) * 0.02 + 0.01, np.arange(12) * 0.02 + 0.01)
@@ -262,7 +262,7 @@ def _image_stats(path):
 
 @pytest.mark.parametrize("field", ["velocity", "pressure"])
 def test_render_frames(run_file, tmp_path, field):
-    from sphframe.render import render_run
+    from sphframe.analysis.render import render_run
 
     files = render_run(run_file, tmp_path, field=field, every=1)
     assert [f.name for f in files] == [f"synthetic_{field}_{k:06d}.png" for k in range(3)]

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from sphframe.config import load_experiment
-from sphframe.simulation import Simulation, SimulationError
+from sphframe.experiment.config import load_experiment
+from sphframe.run.simulation import Simulation, SimulationError
 
 sys.path.insert(0, str(ROOT / "examples"))
 import custom_probe  # noqa: E402
@@ -77,7 +77,7 @@ def test_a_running_file_can_be_read_and_analysed(tmp_path):
     """While the run still writes its file (HDF5's lock held), read_probe, read_snapshots and
     analyse_run see what was flushed (the snapshots so far and their probe rows), status 'running'."""
     from sphframe.analysis.run import analyse_run
-    from sphframe.output import read_probe, read_snapshots
+    from sphframe.run.output import read_probe, read_snapshots
 
     out = tmp_path / "live.h5"
     seen = {}

@@ -4,9 +4,9 @@ as computed independently here, and the density rate is untouched."""
 import numpy as np
 import pytest
 
-from sphframe.config import make_experiment
-from sphframe.particles import FLUID
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import make_experiment
+from sphframe.core.particles import FLUID
+from sphframe.run.simulation import Simulation
 
 DX = 0.02
 

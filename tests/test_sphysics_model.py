@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from sphframe.config import load_experiment
-from sphframe.context import BuildContext
-from sphframe.scene import fluid_particles, wall_polylines
+from sphframe.experiment.config import load_experiment
+from sphframe.core.context import BuildContext
+from sphframe.experiment.scene import fluid_particles, wall_polylines
 from sphframe_plugins.boundaries import Repulsive, RepulsiveConfig
 
 G, DEPTH, SWL = 9.81, 3.0, 3.0

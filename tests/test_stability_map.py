@@ -3,7 +3,7 @@ CFL = 1 run blows up."""
 import csv
 
 from conftest import ROOT
-from sphframe.stability import envelope
+from sphframe.studies.stability import envelope
 
 
 def test_envelope_is_the_largest_acceptable_value_of_the_first_axis():

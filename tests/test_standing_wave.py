@@ -6,8 +6,8 @@ import math
 
 import numpy as np
 
-from sphframe.config import make_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import make_experiment
+from sphframe.run.simulation import Simulation
 
 H, KH, A = 0.4, 1.2, 0.02
 K = KH / H

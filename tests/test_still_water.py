@@ -6,9 +6,9 @@ import json
 import numpy as np
 import pytest
 
-from sphframe.config import make_experiment
-from sphframe.output import read_probe
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import make_experiment
+from sphframe.run.output import read_probe
+from sphframe.run.simulation import Simulation
 
 WIDTH, DEPTH, DX = 0.4, 0.3, 0.0125
 
@@ -75,7 +75,7 @@ def test_wall_crossing_is_caught_beyond_the_tolerance_only(boundary):
     """A fluid particle a few hundredths of dx behind the bed line (a jet grazing a crest edge) is
     not a crossing; one more than half a particle spacing behind it is, and the run stops
     naming that particle and the wall particle it went through."""
-    from sphframe.simulation import SimulationError
+    from sphframe.run.simulation import SimulationError
 
     exp = make_experiment(
         name="cross", dx=0.05, boundary={"type": boundary},
@@ -104,7 +104,7 @@ def test_wall_crossing_is_caught_beyond_the_tolerance_only(boundary):
 def test_fluid_behind_a_thin_wall_is_not_a_crossing(boundary):
     """Water under a thin plate (the pocket of a recurve wall under its crown) lies behind the
     plate's upper face: 2.5 dx below the plate line it is not a crossing, 1 dx below it is."""
-    from sphframe.simulation import SimulationError
+    from sphframe.run.simulation import SimulationError
 
     dx = 0.05
     exp = make_experiment(
@@ -133,7 +133,7 @@ def test_lost_particles_can_be_removed_instead_of_stopping(tmp_path):
     max_lost_fraction the run stops naming that field."""
     import h5py
 
-    from sphframe.simulation import SimulationError
+    from sphframe.run.simulation import SimulationError
 
     def build(path, max_lost):
         exp = make_experiment(

@@ -4,7 +4,7 @@ import csv
 import numpy as np
 import pytest
 
-from sphframe.study import Method, pareto_front, run_study
+from sphframe.studies.study import Method, pareto_front, run_study
 
 
 def test_method_parsing():
@@ -34,8 +34,8 @@ def test_still_water_study_writes_csv_and_chart(tmp_path):
 def test_every_preset_and_scene_builds_a_valid_experiment():
     """Presets are overrides of the scenes' experiments: each must validate against every scene (a
     renamed field would otherwise surface only minutes into a study)."""
-    from sphframe.study import PRESETS, SCENES, study_sweep
-    from sphframe.sweep import expand, prepare
+    from sphframe.studies.study import PRESETS, SCENES, study_sweep
+    from sphframe.studies.sweep import expand, prepare
 
     for scene in SCENES:
         spec = study_sweep(scene, [10], [Method.parse(name) for name in PRESETS])
@@ -52,7 +52,7 @@ def test_every_preset_and_scene_builds_a_valid_experiment():
 
 def test_command_line_offers_every_scene_and_preset():
     from sphframe.cli import build_parser
-    from sphframe.study import PRESETS, SCENES
+    from sphframe.studies.study import PRESETS, SCENES
 
     parser = build_parser()
     for scene in SCENES:

@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from sphframe.config import ExperimentError
-from sphframe.sweep import (SweepSpec, _Cluster, _outcome, describe_run, expand, parse_axis, parse_metric, prepare,
+from sphframe.experiment.config import ExperimentError
+from sphframe.studies.sweep import (SweepSpec, _Cluster, _outcome, describe_run, expand, parse_axis, parse_metric, prepare,
                             run_sweep)
 
 DAM = str(ROOT / "examples" / "dam_break_2d.yaml")
@@ -66,7 +66,7 @@ def test_invalid_points_and_bad_metrics_are_reported_not_raised():
     assert "integrator.cfl" in points[1].error and "greater than 0" in points[1].error
     assert parse_axis("dx=0.02,0.01") == ("dx", [0.02, 0.01])
     assert parse_metric("gauge_height:column=eta_x6,n1=3") == {"type": "gauge_height", "column": "eta_x6", "n1": 3}
-    from sphframe.sweep import build_metrics
+    from sphframe.studies.sweep import build_metrics
 
     with pytest.raises(ExperimentError, match="unknown metric type 'nope'"):
         build_metrics(["nope"])
@@ -175,9 +175,9 @@ def test_two_workers_compiling_one_loop_at_once_give_correct_results(tmp_path, c
     """Both workers compile the same new loop at the same moment (a sound speed no other run used:
     the engine's disk cache misses) and write the same cache entry; both results and a run in
     this process that loads that entry are identical bit for bit."""
-    from sphframe.config import load_experiment
-    from sphframe.output import read_snapshots
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.output import read_snapshots
+    from sphframe.run.simulation import Simulation
 
     c0 = f"sound_speed={30.0 + random.random():.12f}"
     s = spec(grid={"name": ["a", "b"]}, set=TINY + [c0], scheduler=cluster.client.scheduler.address)
@@ -213,10 +213,10 @@ def test_run_point_resumes_a_partial_run_from_its_checkpoint(tmp_path):
     (bit for bit) instead of starting over; an experiment without checkpoints starts over."""
     import h5py
 
-    from sphframe.checkpoint import checkpoint_path
-    from sphframe.config import validate
-    from sphframe.simulation import Simulation
-    from sphframe.sweep import run_point
+    from sphframe.run.checkpoint import checkpoint_path
+    from sphframe.experiment.config import validate
+    from sphframe.run.simulation import Simulation
+    from sphframe.studies.sweep import run_point
 
     data = prepare_one(TINY + ["checkpoint={interval: 0.01}"])
 
@@ -271,11 +271,11 @@ def test_run_point_cut_twice_still_resumes(tmp_path, monkeypatch):
     killed attempt that wrote beside a stale partial file (partial.tmp-<pid>) is resumed too."""
     import h5py
 
-    from sphframe.checkpoint import checkpoint_path
-    from sphframe.config import validate
-    from sphframe.simulation import Simulation
-    from sphframe.sweep import run_point
-    from sphframe.xdmf import xdmf_path
+    from sphframe.run.checkpoint import checkpoint_path
+    from sphframe.experiment.config import validate
+    from sphframe.run.simulation import Simulation
+    from sphframe.studies.sweep import run_point
+    from sphframe.run.xdmf import xdmf_path
 
     data = prepare_one(TINY + ["checkpoint={interval: 0.01}"])
     assert run_point(data, str(tmp_path / "a" / "k.h5"), 1)["status"] == "done"
@@ -316,7 +316,7 @@ def test_run_point_cut_twice_still_resumes(tmp_path, monkeypatch):
 
 def prepare_one(sets):
     """The validated experiment (as JSON) of the dam break with ``sets``, as a sweep hands it to a worker."""
-    from sphframe.config import load_experiment
+    from sphframe.experiment.config import load_experiment
 
     return load_experiment(DAM, sets).model_dump(mode="json")
 
@@ -332,8 +332,8 @@ def test_reuse_older_code_takes_a_run_made_before_a_physics_edit_and_says_so(tmp
     """A physics file edited since a run changes every key: the run is pending again, unless the user
     vouches for it with reuse_older_code; then the same experiment's file is reported as `cached, older
     code`, and a point of another experiment still is not."""
-    import sphframe.sweep as sweep_mod
-    from sphframe.sweep import run_point
+    import sphframe.studies.sweep as sweep_mod
+    from sphframe.studies.sweep import run_point
 
     s = spec(grid={"integrator.cfl": [0.2, 0.3]}, run=False, metrics=["steps"])
     points = expand(s)
@@ -359,8 +359,8 @@ def test_a_second_sweep_with_another_grid_keeps_the_earlier_results_in_the_table
     `earlier sweep`), also when their run files are gone; a finished point with the same axis values
     (here: the same cfl after a physics edit) replaces the earlier row, a pending one (even with the
     same key, its file gone) does not."""
-    import sphframe.sweep as sweep_mod
-    from sphframe.sweep import run_point
+    import sphframe.studies.sweep as sweep_mod
+    from sphframe.studies.sweep import run_point
 
     out, quiet = tmp_path / "sw", (lambda *a: None)
     first = spec(grid={"integrator.cfl": [0.2]}, run=False, metrics=["steps"])
@@ -399,7 +399,7 @@ def test_gauge_harmonic_is_the_steady_height_after_a_front_that_gauge_height_wou
     from the wavemaker; a window outside the record is a reason, not a number."""
     from sphframe.analysis.run import ProbeRecord, RunFile
     from sphframe.interfaces import MetricUnavailable
-    from sphframe.sweep import build_metrics
+    from sphframe.studies.sweep import build_metrics
 
     T, H = 0.6, 0.01
     t = np.arange(0.0, 8.0, T / 37)

@@ -14,12 +14,12 @@ import pytest
 from numba import njit
 
 from conftest import ROOT
-from sphframe.config import ExperimentError, load_experiment
+from sphframe.experiment.config import ExperimentError, load_experiment
 from sphframe.interfaces import PairArrays
-from sphframe.output import read_snapshots
-from sphframe.particles import FLUID
-from sphframe.simulation import Simulation
-from sphframe.terms import compose_terms
+from sphframe.run.output import read_snapshots
+from sphframe.core.particles import FLUID
+from sphframe.run.simulation import Simulation
+from sphframe.core.terms import compose_terms
 from sphframe_plugins.terms import TensileCorrection
 
 PATCH = ROOT / "validation" / "stability" / "rotating_patch.yaml"
@@ -176,7 +176,7 @@ def test_the_correction_keeps_particles_apart_in_a_tiny_rotating_patch(tmp_path)
     """Scene 3 at L/dx = 20 (400 particles) to t = 1 s: without the correction two particles come
     within 0.1 dx (the tensile instability); with it none closer than 0.5 dx (measured: 0.096 and
     0.52 dx, docs/stability.md)."""
-    from sphframe.outcomes import classify
+    from sphframe.analysis.outcomes import classify
 
     closest = {}
     for name, extra in (("none", []), ("on", [TERM])):

@@ -12,13 +12,13 @@ import pytest
 from numba import njit
 
 from conftest import ROOT
-from sphframe.config import ExperimentError, load_experiment, make_experiment
+from sphframe.experiment.config import ExperimentError, load_experiment, make_experiment
 from sphframe.errors import PluginBuildError
 from sphframe.interfaces import FieldSpec, PluginConfig, PrePass, Term, TermFunctions
-from sphframe.output import read_snapshots
-from sphframe.particles import FLUID
+from sphframe.run.output import read_snapshots
+from sphframe.core.particles import FLUID
 from sphframe.registry import build_registry
-from sphframe.simulation import Simulation
+from sphframe.run.simulation import Simulation
 
 DAM = ROOT / "examples" / "dam_break_2d.yaml"
 TINY = ["dx=0.0073", "time.end=0.02"]

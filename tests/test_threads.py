@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 
 from conftest import ROOT
-from sphframe.config import load_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import load_experiment
+from sphframe.run.simulation import Simulation
 
 pytestmark = pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
 

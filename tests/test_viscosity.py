@@ -3,8 +3,8 @@ matches the Smagorinsky closure, and the laminar term of a parabolic profile giv
 import numpy as np
 import pytest
 
-from sphframe.config import make_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import make_experiment
+from sphframe.run.simulation import Simulation
 
 DX = 0.01
 GAMMA = 3.0  # shear rate (1/s)
@@ -68,8 +68,8 @@ def test_lagged_stress_follows_its_particle_when_memory_is_resorted():
     import numpy as np
 
     from conftest import ROOT
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation
 
     sim = Simulation(load_experiment(ROOT / "examples" / "dam_break_2d.yaml", ["dx=0.0073", "time.end=0.01"]))
     for _ in range(30):

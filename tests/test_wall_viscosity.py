@@ -4,8 +4,8 @@ untouched."""
 import numpy as np
 import pytest
 
-from sphframe.config import ExperimentError, make_experiment
-from sphframe.simulation import Simulation
+from sphframe.experiment.config import ExperimentError, make_experiment
+from sphframe.run.simulation import Simulation
 
 DX = 0.02
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from sphframe.analysis import linear
-from sphframe.config import ExperimentError, make_experiment
-from sphframe.context import BuildContext
+from sphframe.experiment.config import ExperimentError, make_experiment
+from sphframe.core.context import BuildContext
 from sphframe.registry import get_registry
 
 
@@ -168,7 +168,7 @@ def test_bad_wavemakers_name_the_field_and_the_fix(wm, words):
 
 
 def test_errors_found_when_the_scene_is_built():
-    from sphframe.simulation import Simulation
+    from sphframe.run.simulation import Simulation
 
     # Madsen's validity needs the depth: here it comes from the scene (0.5 m)
     exp = make_experiment(name="bad", dx=0.05, scene=SCENE, time={"end": 1},
@@ -205,8 +205,8 @@ END = 4.3 * PERIOD
 def run_three_flumes(out, res, length, end, gauges_at):
     """Three flat flumes side by side in one simulation, a piston, a flap and a flexible paddle,
     each asked for the same wave; returns the Simulation and each paddle's gauge records."""
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
+    from sphframe.run.output import read_probe
+    from sphframe.run.simulation import Simulation
 
     scene, wavemakers, probes = [], [], []
     for j, kind in enumerate(KINDS):

@@ -42,7 +42,7 @@ CASES = ("wall", "awas", "awas_design", "sponge")  # awas_design: AWAS with gain
 
 
 def experiment(case, res, length, periods, out, density_diffusion=0.1):
-    from sphframe.config import make_experiment
+    from sphframe.experiment.config import make_experiment
 
     wm = {"type": "piston", "x": 0.0, "period": PERIOD, "height": HEIGHT, "ramp_periods": 1}
     terms = []
@@ -101,8 +101,8 @@ def out_dir(res, density_diffusion=0.1):
 def run(case, res, length, periods, density_diffusion=0.1):
     import numba
 
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
+    from sphframe.run.output import read_probe
+    from sphframe.run.simulation import Simulation
 
     from resumable import keep_record, run_resumable
 

@@ -33,9 +33,9 @@ def errors(T, Z, ref):
 
 
 def run(res, overrides, out_dir, end):
-    from sphframe.config import load_experiment
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.output import read_probe
+    from sphframe.run.simulation import Simulation
 
     path = out_dir / f"db_{res}_{abs(hash(tuple(overrides))) % 10**6}.h5"
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
@@ -58,7 +58,7 @@ def main():
     args = ap.parse_args()
     out_dir = Path(args.out)
     out_dir.mkdir(parents=True, exist_ok=True)
-    from sphframe.study import reference_data
+    from sphframe.studies.study import reference_data
 
     ko, mm = reference_data("koshizuka_oka_1996_front.csv"), reference_data("martin_moyce_1952_n2_2.csv")
     threads = os.environ.get("NUMBA_NUM_THREADS", str(os.cpu_count()))

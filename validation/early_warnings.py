@@ -24,8 +24,8 @@ DEFAULTS = ["dx=0.0146", "time.end=0.1", "time.output_interval=0.05", "stability
 def record(exp_path, overrides, out):
     """(status, message, rows) of one run; rows: (t, density, pair dx, n near wall, closest wall dx,
     energy growth) after every step."""
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation, SimulationError
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation, SimulationError
 
     rows = []
 
@@ -38,7 +38,7 @@ def record(exp_path, overrides, out):
     if exp_path == "still_water":
         import yaml
 
-        from sphframe.study import STILL_WATER
+        from sphframe.studies.study import STILL_WATER
 
         exp_path = Path(out).with_suffix(".yaml")
         exp_path.write_text(yaml.safe_dump(STILL_WATER))

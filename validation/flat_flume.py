@@ -43,9 +43,9 @@ def main():
     import numba
 
     from sphframe.analysis.waves import zero_crossing
-    from sphframe.config import make_experiment
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import make_experiment
+    from sphframe.run.output import read_probe
+    from sphframe.run.simulation import Simulation
 
     depth, kh = 0.4, 1.2
     k = kh / depth

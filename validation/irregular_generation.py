@@ -88,7 +88,7 @@ def wavemaker():
 
 
 def experiment(out):
-    from sphframe.config import make_experiment
+    from sphframe.experiment.config import make_experiment
 
     end = end_time()
     return make_experiment(
@@ -110,8 +110,8 @@ def run(out=None):
     """Run the flume into ``out`` (default results_dir()), leaving out/record.csv."""
     import numba
 
-    from sphframe.output import read_probe
-    from sphframe.simulation import Simulation
+    from sphframe.run.output import read_probe
+    from sphframe.run.simulation import Simulation
 
     from resumable import keep_record, run_resumable
 
@@ -219,7 +219,7 @@ def write_experiment(path):
 def analyse_run(h5):
     """record.csv and summary.csv of a finished run file of this flume, in a folder named after it: a
     sweep's OUT/runs/KEY.h5 gives OUT/KEY/ (runs/ itself is not kept in git), another file F.h5 gives F/."""
-    from sphframe.output import read_probe
+    from sphframe.run.output import read_probe
 
     h5 = Path(h5)
     cols, g = read_probe(h5, "g")

@@ -29,7 +29,7 @@ def main():
     args = ap.parse_args()
 
     from sphframe.analysis.run import analyse_run
-    from sphframe.study import reference_data
+    from sphframe.studies.study import reference_data
 
     ref = reference_data("lnec_2to3_harmonics.csv")
     r = analyse_run(args.run, n1=args.first, n2=args.waves, verbose=False)

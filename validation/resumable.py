@@ -8,7 +8,7 @@ import numpy as np
 def run_resumable(sim, h5, label=""):
     """Run ``sim`` (whose output is ``h5`` and whose experiment has a ``checkpoint:`` section) to its end;
     a run cut short before (a session's end, a signal) continues from its checkpoint.  Progress every 2 min."""
-    from sphframe.checkpoint import checkpoint_path
+    from sphframe.run.checkpoint import checkpoint_path
 
     resume = checkpoint_path(h5).exists()
     if resume:
@@ -21,7 +21,7 @@ def run_resumable(sim, h5, label=""):
 def keep_record(h5, path, header, rows):
     """Write ``rows`` (an array, one row per sample) under ``header`` to the CSV ``path`` (7 significant
     digits), then remove the run's HDF5 output, its XDMF and its checkpoint."""
-    from sphframe.checkpoint import checkpoint_path
+    from sphframe.run.checkpoint import checkpoint_path
 
     with open(path, "w", newline="") as fh:
         w = csv.writer(fh)

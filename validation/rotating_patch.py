@@ -4,7 +4,7 @@
     python validation/rotating_patch.py --variants cubic cubic_tc --reuse
 
 Runs validation/stability/rotating_patch.yaml once per variant (the overrides below), classifies
-each run file with sphframe.outcomes.classify, writes validation/results/rotating_patch.csv (outcome,
+each run file with sphframe.analysis.outcomes.classify, writes validation/results/rotating_patch.csv (outcome,
 first clump time, min pair distance in dx, density noise, wall time, particles) and
 docs/figures/rotating_patch.png (the particles of each variant at a few times, coloured by pressure,
 the particles of pairs closer than 0.5 dx in black).  ``--reuse`` classifies the files of an
@@ -51,8 +51,8 @@ FIELDS = ["variant", "label", "outcome", "first_clump_s", "stopped", "min_pair_d
 
 
 def run(name, overrides, out_dir, extra):
-    from sphframe.config import load_experiment
-    from sphframe.simulation import Simulation, SimulationError
+    from sphframe.experiment.config import load_experiment
+    from sphframe.run.simulation import Simulation, SimulationError
 
     path = out_dir / f"rotating_patch_{name}.h5"
     exp = load_experiment(SCENE, overrides + extra + [f"output.path={path}", "output.overwrite=true"])
@@ -83,7 +83,7 @@ def figure(rows, out_dir, png, times, dx):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from sphframe.output import read_snapshots
+    from sphframe.run.output import read_snapshots
 
     fig, axes = plt.subplots(len(rows), len(times), figsize=(2.6 * len(times), 2.7 * len(rows)), squeeze=False)
     for r, row in enumerate(rows):
@@ -124,8 +124,8 @@ def main():
     ap.add_argument("--show", nargs="+", default=["cubic_av", "cubic_av_tc", "cubic_av_dd", "cubic_av_dd_tc", "cubic_av_dd_tc_eps04"],
                     help="the variants in the figure, one row each")
     args = ap.parse_args()
-    from sphframe.outcomes import classify
-    from sphframe.output import read_snapshots
+    from sphframe.analysis.outcomes import classify
+    from sphframe.run.output import read_snapshots
 
     out_dir = Path(args.runs)
     out_dir.mkdir(parents=True, exist_ok=True)

@@ -17,8 +17,8 @@ def save(path):
     import numba
 
     import sphframe
-    from sphframe.config import make_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import make_experiment
+    from sphframe.run.simulation import Simulation
 
     numba.set_num_threads(1)
     paddles = {"piston": {"type": "piston", "x": 0.0, "period": 1.0, "height": 0.02, "ramp_periods": 1},

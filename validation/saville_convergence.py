@@ -16,7 +16,7 @@ paper's Table 2 side by side") or write elsewhere with ``--csv``.  Writes ``vali
 6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
 sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m); then, per
 configuration with three levels or more, the GCI of every consecutive triple of levels
-(``sphframe.convergence.convergence_table``, the finest first).
+(``sphframe.studies.convergence.convergence_table``, the finest first).
 """
 from __future__ import annotations
 
@@ -26,7 +26,7 @@ import math
 import sys
 from pathlib import Path
 
-from sphframe.convergence import convergence_table
+from sphframe.studies.convergence import convergence_table
 
 ROOT = Path(__file__).resolve().parents[1]
 # Didier & Neves (2010), Table 2: SPHysics at dx = 0.05 m; mu and sigma x 1e3, sigma/mu in %

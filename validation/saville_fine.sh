@@ -4,7 +4,7 @@
 # at the toe, as one sweep on one worker of 2 threads (the machine's 2 cores: run nothing beside it).
 #   validation/saville_fine.sh 1            # then 3, 2, 4; out validation/results/saville_c1_fine
 #   DXS=0.07 validation/saville_fine.sh 2   # one level only
-#   METHOD=sphysics DXS=0.2,0.14,0.1 validation/saville_fine.sh 1   # a preset of sphframe/study.py
+#   METHOD=sphysics DXS=0.2,0.14,0.1 validation/saville_fine.sh 1   # a preset of sphframe/experiment/presets.py
 #                                           # (out validation/results/saville_c1_sphysics)
 #   PUMP=0.3 DXS=0.1 validation/saville_fine.sh 1   # the overtopped water pumped back into the flume
 #                                           # at 0.3 m^3/s/m (out validation/results/saville_c1_pump)

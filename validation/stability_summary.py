@@ -53,8 +53,8 @@ def main():
             print(f"### {scene}: no map yet\n")
             continue
         if args.paired is not None:
-            from sphframe.outcomes import Thresholds
-            from sphframe.stability import restate
+            from sphframe.analysis.outcomes import Thresholds
+            from sphframe.studies.stability import restate
 
             restate(folder, accept=tuple(ACCEPT), thresholds=Thresholds(paired=args.paired))
         print(f"### {scene}\n\n{table(folder)}\n")

@@ -39,8 +39,8 @@ def main():
     import numba
 
     numba.set_num_threads(1)
-    from sphframe.config import make_experiment
-    from sphframe.simulation import Simulation
+    from sphframe.experiment.config import make_experiment
+    from sphframe.run.simulation import Simulation
 
     h, kh = 0.4, 1.2
     k = kh / h

@@ -9,7 +9,7 @@
   moments (Hm0, Tp, Tm-1,0, Tm01, Tm02), Mansard & Funke three-gauge reflection analysis.
 """
 
-from .linear import (
+from sphframe.analysis.linear import (
     biesel_transfer,
     deep_water_wavelength,
     flap_transfer,
@@ -21,7 +21,7 @@ from .linear import (
     wavelength,
     wavenumber,
 )
-from .overtopping import (
+from sphframe.analysis.overtopping import (
     EurotopVolumes,
     IrregularOvertopping,
     OvertoppingStatistics,
@@ -35,7 +35,7 @@ from .overtopping import (
     quiet_lag,
     wave_boundaries,
 )
-from .spectra import (
+from sphframe.analysis.spectra import (
     MansardFunkeResult,
     SpectralParameters,
     SpectrumEstimate,
@@ -47,7 +47,7 @@ from .spectra import (
     spectral_parameters,
     wave_spectrum,
 )
-from .waves import (
+from sphframe.analysis.waves import (
     HarmonicResult,
     ReflectionResult,
     ZeroCrossingResult,

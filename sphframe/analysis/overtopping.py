@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linear import G
+from sphframe.analysis.linear import G
 
 __all__ = ["OvertoppingStatistics", "mean_discharge", "per_wave_statistics", "eurotop_smooth_slope",
            "IrregularOvertopping", "irregular_overtopping", "wave_boundaries", "quiet_lag",
@@ -267,7 +267,7 @@ def wave_boundaries(t, eta, kind="down", lag=0.0, level=0.0):
     """Wave boundaries (s) from a gauge record: its zero down- (default) or up-crossings, shifted by
     ``lag`` (s), e.g. the travel time from the toe gauge to the crest, so that each wave's overtopping
     falls inside its own interval (see :func:`quiet_lag`)."""
-    from .waves import zero_crossing
+    from sphframe.analysis.waves import zero_crossing
 
     return zero_crossing(t, eta, kind=kind, level=level).crossing_times + float(lag)
 

@@ -51,12 +51,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .linear import G
-from .overtopping import (EurotopVolumes, IrregularOvertopping, OvertoppingStatistics, eurotop_overtopping_volumes,
+from sphframe.analysis.linear import G
+from sphframe.analysis.overtopping import (EurotopVolumes, IrregularOvertopping, OvertoppingStatistics, eurotop_overtopping_volumes,
                           eurotop_smooth_slope, eurotop_smooth_slope_band, irregular_overtopping, mean_discharge,
                           per_wave_statistics, quiet_lag, wave_boundaries)
-from .spectra import SpectralParameters, reflection_mansard_funke, spectral_parameters, wave_spectrum
-from .waves import HarmonicResult, ZeroCrossingResult, harmonic_amplitudes, zero_crossing
+from sphframe.analysis.spectra import SpectralParameters, reflection_mansard_funke, spectral_parameters, wave_spectrum
+from sphframe.analysis.waves import HarmonicResult, ZeroCrossingResult, harmonic_amplitudes, zero_crossing
 
 __all__ = ["RunAnalysisError", "GaugeAnalysis", "OvertoppingAnalysis", "WallForceSummary", "GaugeSpectrum",
            "IrregularOvertoppingAnalysis", "ReflectionAnalysis", "RunAnalysis", "analyse_run", "read_run"]
@@ -108,7 +108,7 @@ def _decode(v):
 
 def read_run(path) -> RunFile:
     """Read the attributes, experiment, meta data and every probe of a run file."""
-    from ..output import reading
+    from sphframe.run.output import reading
 
     path = Path(path)
     with reading(path, RunAnalysisError) as f:
@@ -335,7 +335,7 @@ def _flume_profile(experiment: dict):
     if not items:
         return None
     try:
-        from ..flume import Flume
+        from sphframe.experiment.flume import Flume
 
         return Flume.model_validate(items[0]).profile
     except Exception:  # an experiment of another version: no bed from the scene

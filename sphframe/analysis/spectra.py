@@ -73,7 +73,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .linear import G, wavenumber
+from sphframe.analysis.linear import G, wavenumber
 
 __all__ = [
     "pierson_moskowitz",

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .linear import G, wavenumber
+from sphframe.analysis.linear import G, wavenumber
 
 __all__ = [
     "ZeroCrossingResult",

@@ -21,9 +21,9 @@ import csv
 import math
 from pathlib import Path
 
-from .config import ExperimentError
-from .sweep import is_finite_number
-from .outcomes import SEVERITY, Thresholds, classify
+from sphframe.experiment.config import ExperimentError
+from sphframe.studies.sweep import is_finite_number
+from sphframe.analysis.outcomes import SEVERITY, Thresholds, classify
 
 COLOURS = {"stable": "#2ca02c", "noisy": "#bcbd22", "clumped": "#ff7f0e", "lost": "#9467bd",
            "penetrated": "#8c564b", "blew_up": "#d62728", "invalid": "#7f7f7f", "error": "#000000"}
@@ -156,7 +156,7 @@ def run_stability(spec, out, accept=("stable",), thresholds: Thresholds | None =
                   log=print, quiet=False):
     """Run the sweep ``spec`` (its grid: the map's axes, the first one enveloped) with the
     stability metrics, classify every run, write the files of the module docstring."""
-    from .sweep import run_sweep
+    from sphframe.studies.sweep import run_sweep
 
     axes = list(spec.grid)
     if not axes:

@@ -28,19 +28,19 @@ import numpy as np
 import numba
 from numba import njit, prange
 
-from . import scene as _scene
-from .config import ExperimentError, expand_scene, term_configs
-from .context import BuildContext
-from .engine import build_physics
-from .interfaces import Probe
-from .limits import MAX_CELLS, check_sampling
-from .monitor import Monitor, advice, crossed_levels
-from .neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
-from .checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
-from .output import DiskFull, OutputError, OutputWriter, versions
-from .particles import FLUID, KIND_NAMES, LOST
-from .pump import PumpRecord, ReturnPump
-from .registry import PluginError, get_registry, plugin_code
+from sphframe.experiment import scene as _scene
+from sphframe.experiment.config import ExperimentError, expand_scene, term_configs
+from sphframe.core.context import BuildContext
+from sphframe.core.engine import build_physics
+from sphframe.interfaces import Probe
+from sphframe.limits import MAX_CELLS, check_sampling
+from sphframe.run.monitor import Monitor, advice, crossed_levels
+from sphframe.core.neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
+from sphframe.run.checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
+from sphframe.run.output import DiskFull, OutputError, OutputWriter, versions
+from sphframe.core.particles import FLUID, KIND_NAMES, LOST
+from sphframe.run.pump import PumpRecord, ReturnPump
+from sphframe.registry import PluginError, get_registry, plugin_code
 
 
 class SimulationError(RuntimeError):

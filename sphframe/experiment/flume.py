@@ -26,7 +26,8 @@ from typing import Annotated, Literal, Union
 import numpy as np
 from pydantic import Field, PrivateAttr, field_validator, model_validator
 
-from .limits import MAX_LIST_ITEMS, StrictModel
+from sphframe.limits import MAX_LIST_ITEMS, StrictModel
+from sphframe.experiment.primitives import FluidPolygon, Wall
 
 _Point2 = Annotated[list[float], Field(min_length=2, max_length=2, description="[x, y] (m)")]
 
@@ -426,8 +427,6 @@ class Flume(_Model):
 
     def expand(self):
         """The primitives this flume stands for: [Wall, FluidPolygon]."""
-        from .config import FluidPolygon, Wall
-
         return [Wall(points=self.wall_polyline.tolist()),
                 FluidPolygon(points=self.water_polygon.tolist(), surface=self.still_water_level)]
 

@@ -30,6 +30,8 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from sphframe.run.xdmf import write_xdmf_file, xdmf_path, xdmf_text
+
 
 class OutputError(RuntimeError):
     """The output file cannot be written or a run file cannot be read; the message says why."""
@@ -100,7 +102,7 @@ def host_info() -> dict:
 def versions(registry) -> dict:
     from importlib import metadata
 
-    from . import __version__
+    from sphframe import __version__
 
     out = {"sphframe": __version__}
     for info in registry.all():
@@ -323,8 +325,6 @@ class OutputWriter:
 
     def write_xdmf(self):
         """``<stem>.xdmf`` beside the file: its snapshots for ParaView (sphframe.xdmf)."""
-        from .xdmf import write_xdmf_file, xdmf_path, xdmf_text
-
         if self._shape is None:
             return
         text = xdmf_text(self.path.name, *self._shape, self._snapshots)
@@ -356,7 +356,7 @@ class OutputWriter:
         try:
             self.write_xdmf()
         except DiskFull:
-            pass  # the run file is complete; the viewer's index can be rebuilt (sphframe.xdmf.write_xdmf)
+            pass  # the run file is complete; the viewer's index can be rebuilt (write_xdmf)
 
 
 def open_run(path):
@@ -420,3 +420,14 @@ def read_snapshots(path):
             data = {k: g[k][...] for k in g}
             data["kind"] = kind
             yield float(g.attrs["time"]), data
+
+
+def write_xdmf(h5_path) -> Path:
+    """(Re)write the XDMF file of a finished or running run file from its contents."""
+    h5_path = Path(h5_path)
+    with open_run(h5_path) as f:
+        snaps = [(k, float(f["snapshots"][k].attrs["time"])) for k in sorted(f["snapshots"])]
+        text = xdmf_text(h5_path.name, int(f.attrs["dim"]), int(f.attrs["n_particles"]), snaps)
+    out = xdmf_path(h5_path)
+    write_xdmf_file(out, text)
+    return out

@@ -26,11 +26,11 @@ import numpy as np
 from numba import njit, prange
 from numba.core.caching import FunctionCache
 
-from .context import BuildContext
-from .interfaces import PairArrays
-from .particles import FLUID
-from .registry import plugin_code
-from .terms import FieldSlot, TermChain, compose_terms
+from sphframe.core.context import BuildContext
+from sphframe.interfaces import PairArrays
+from sphframe.core.particles import FLUID
+from sphframe.registry import plugin_code
+from sphframe.core.terms import FieldSlot, TermChain, compose_terms
 
 
 @dataclass(frozen=True)
@@ -118,7 +118,8 @@ def _source_digest(obj) -> str:
 
 
 def _core_digest() -> str:
-    from . import context, interfaces, neighbours, terms
+    from sphframe import interfaces
+    from sphframe.core import context, neighbours, terms
 
     digest = hashlib.sha256()
     for mod in (context, interfaces, neighbours, terms):

@@ -21,8 +21,8 @@ from typing import Literal
 import numpy as np
 from numba import njit
 
-from .interfaces import Probe, ProbeConfig
-from .particles import FLUID
+from sphframe.interfaces import Probe, ProbeConfig
+from sphframe.core.particles import FLUID
 
 
 @njit(cache=True)

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .particles import FLUID
+from sphframe.core.particles import FLUID
 
 QUANTITIES = ("density", "pair", "wall", "energy")
 

@@ -13,10 +13,11 @@ import math
 
 import numpy as np
 
-from .config import ExperimentError, expand_scene
-from .limits import BYTES_PER_PARTICLE, MAX_PARTICLES
-from .particles import FLUID, PADDLE, WALL, ParticleArrays
-from .registry import plugin_code
+from sphframe.errors import ExperimentError
+from sphframe.experiment.primitives import expand_scene
+from sphframe.limits import BYTES_PER_PARTICLE, MAX_PARTICLES
+from sphframe.core.particles import FLUID, PADDLE, WALL, ParticleArrays
+from sphframe.registry import plugin_code
 
 CLEARANCE = 0.45  # fluid particles must be at least CLEARANCE*dx from a wall face
 #: fluid_layout -> (lattice offset from the lower corner, in dx; clearance from walls, in dx):

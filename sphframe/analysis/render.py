@@ -35,7 +35,7 @@ def _pyplot():
 
 def _open(path):
     """The run file as a context manager; a missing, non-HDF5 or damaged file raises RenderError."""
-    from .output import reading
+    from sphframe.run.output import reading
 
     return reading(path, RenderError)
 

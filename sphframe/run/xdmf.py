@@ -71,16 +71,3 @@ def write_xdmf_file(path, text: str) -> None:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-
-
-def write_xdmf(h5_path) -> Path:
-    """(Re)write the XDMF file of a finished or running run file from its contents."""
-    from .output import open_run
-
-    h5_path = Path(h5_path)
-    with open_run(h5_path) as f:
-        snaps = [(k, float(f["snapshots"][k].attrs["time"])) for k in sorted(f["snapshots"])]
-        text = xdmf_text(h5_path.name, int(f.attrs["dim"]), int(f.attrs["n_particles"]), snaps)
-    out = xdmf_path(h5_path)
-    write_xdmf_file(out, text)
-    return out

@@ -30,9 +30,9 @@ from typing import Callable
 
 from numba import njit
 
-from .interfaces import RATES, FieldSpec, PrePass, Term, TermEnv, TermFunctions
-from .particles import FLUID
-from .registry import plugin_code
+from sphframe.interfaces import RATES, FieldSpec, PrePass, Term, TermEnv, TermFunctions
+from sphframe.core.particles import FLUID
+from sphframe.registry import plugin_code
 
 #: snapshot datasets a term-owned field may not be named after
 RESERVED_FIELDS = frozenset({"pos", "vel", "rho", "pressure", "pid", "kind", "mass"})

@@ -43,11 +43,12 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from .config import ExperimentError, apply_override, format_errors, read_file, term_configs, validate
+from sphframe.experiment.config import ExperimentError, apply_override, format_errors, read_file, term_configs, validate
 
 #: modules whose source decides what a run computes (with the plugins it uses): part of the run key
-_RUN_MODULES = ("context", "engine", "flume", "interfaces", "neighbours", "particles", "pump", "scene",
-                "simulation", "terms")
+#: the source files a run executes (relative to the sphframe package), digested into its run key
+_RUN_MODULES = ("core/context", "core/engine", "experiment/flume", "interfaces", "core/neighbours", "core/particles",
+                "run/pump", "experiment/scene", "run/simulation", "core/terms")
 
 
 class SweepSpec(BaseModel):
@@ -130,7 +131,7 @@ def is_sweep_file(path: str | Path) -> bool:
 
 def build_metrics(configs, registry=None):
     """Metric plugin instances from type names or mappings; one clear error per bad entry."""
-    from .registry import PluginError, get_registry
+    from sphframe.registry import PluginError, get_registry
 
     registry = registry or get_registry()
     metrics = []
@@ -177,7 +178,7 @@ def expand(spec: SweepSpec) -> list[Point]:
 
 def prepare(points: list[Point], spec: SweepSpec, base_dir: Path, registry=None) -> None:
     """Validate each point's experiment and key it; an invalid point keeps its message."""
-    from .registry import get_registry
+    from sphframe.registry import get_registry
 
     registry = registry or get_registry()
     if isinstance(spec.experiment, str):
@@ -224,13 +225,13 @@ def run_key(exp, registry, with_code: bool = True) -> str:
     import sys
     from importlib import metadata
 
-    from . import __version__
+    from sphframe import __version__
 
     data = exp.model_dump(mode="json")
     data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
     data.pop("checkpoint", None)  # restart files change how a run survives, not what it computes
     versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
-    files = [Path(__file__).with_name(f"{m}.py") for m in _RUN_MODULES]
+    files = [Path(__file__).resolve().parents[1] / f"{m}.py" for m in _RUN_MODULES]
     for family, cfg in _plugins_used(exp, registry):
         info = registry.plugins[family][cfg.type]
         versions[f"{family}:{cfg.type}"] = info.source
@@ -272,9 +273,10 @@ def run_point(experiment: dict, path: str, threads: int, source: str | None = No
     import numba
 
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
-    from .checkpoint import checkpoint_path
-    from .simulation import Simulation, SimulationError
-    from .xdmf import write_xdmf, xdmf_path
+    from sphframe.run.checkpoint import checkpoint_path
+    from sphframe.run.simulation import Simulation, SimulationError
+    from sphframe.run.output import write_xdmf
+    from sphframe.run.xdmf import xdmf_path
 
     final = Path(path)
     partial = final.with_name(final.stem + ".partial.h5")
@@ -310,7 +312,7 @@ def _resumable(exp, partial: Path) -> bool:
     itself and its own checkpoints stay resumable after the next kill."""
     import h5py
 
-    from .checkpoint import ResumeError, check_resume, checkpoint_path
+    from sphframe.run.checkpoint import ResumeError, check_resume, checkpoint_path
 
     ckpt = checkpoint_path(partial)
     leftovers = sorted(partial.parent.glob(partial.name + ".tmp-*"))
@@ -347,8 +349,8 @@ _RUN_FIELDS = ("wall_s", "first_step_s", "particles", "fluid", "steps", "threads
 def describe_run(path: Path, metrics) -> dict:
     """Status, cost and metric values of a finished run file (NaN and a note for each metric that
     cannot be computed)."""
-    from .analysis.run import RunAnalysisError, read_run
-    from .interfaces import MetricUnavailable
+    from sphframe.analysis.run import RunAnalysisError, read_run
+    from sphframe.interfaces import MetricUnavailable
 
     try:
         run = read_run(path)
@@ -492,7 +494,7 @@ def _outcome(fut) -> dict:
 def _is_cached(path: Path, retry_failed: bool) -> bool:
     if not path.exists():
         return False
-    from .output import open_run
+    from sphframe.run.output import open_run
 
     try:
         with open_run(path) as f:
@@ -513,7 +515,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=
         raise ExperimentError(f"--out {out}: cannot create the sweep folder ({exc.strerror})") from None
     lock = _lock(out)
     try:
-        from .registry import get_registry
+        from sphframe.registry import get_registry
 
         registry = registry or get_registry()
         metrics = build_metrics(spec.metrics, registry)
@@ -527,7 +529,7 @@ def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=
 def _older_runs(runs: Path, points, retry_failed: bool, registry) -> dict:
     """key_without_code -> file, of the finished runs in ``runs`` that no point's current key names
     (made by an older state of the code); a file whose stored experiment no longer validates is skipped."""
-    from .analysis.run import RunAnalysisError, read_run
+    from sphframe.analysis.run import RunAnalysisError, read_run
 
     current = {p.key for p in points}
     source = next((p.experiment._source_path for p in points if p.experiment is not None), None)

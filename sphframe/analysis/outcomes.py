@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit, prange
 
-from .neighbours import REACH, CellGrid, bin_particles, build_neighbour_list
+from sphframe.core.neighbours import REACH, CellGrid, bin_particles, build_neighbour_list
 
 SEVERITY = ("stable", "noisy", "clumped", "lost", "penetrated", "blew_up")
 
@@ -158,7 +158,7 @@ def read_warnings(f) -> list[tuple]:
 
 def classify(path, thresholds: Thresholds | None = None) -> Classification:
     """The events and the outcome of the run file at ``path`` (see the module docstring)."""
-    from .output import open_run
+    from sphframe.run.output import open_run
 
     th = thresholds or Thresholds()
     with open_run(path) as f:

@@ -30,44 +30,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .analysis.reference import reference_data  # noqa: F401  (re-exported: validation scripts read it here)
+from sphframe.analysis.reference import reference_data  # noqa: F401  (re-exported: validation scripts read it here)
+from sphframe.experiment.presets import PRESETS, Method  # noqa: F401  (re-exported: the study's methods)
 
-ROOT = Path(__file__).resolve().parents[1]
-
-
-@dataclass
-class Method:
-    name: str
-    overrides: list[str]
-
-    @classmethod
-    def parse(cls, text: str) -> "Method":
-        """``name`` or ``name:path=value,path=value`` (a preset name alone: see PRESETS)."""
-        name, _, rest = text.partition(":")
-        if not rest:
-            if name not in PRESETS:
-                raise ValueError(f"--method {text!r}: unknown preset; give name:path=value,... or one of "
-                                 f"{sorted(PRESETS)}")
-            return cls(name, list(PRESETS[name]))
-        return cls(name, [s.strip() for s in rest.split(",") if s.strip()])
-
-
-PRESETS = {
-    "paper": [],  # quadratic, laminar + SPS, repulsive walls, predictor-corrector
-    "dbc": ["boundary.type=dynamic"],
-    "dbc_artificial": ["boundary.type=dynamic", "viscosity.type=artificial"],
-    "wendland": ["kernel.type=wendland_c2"],
-    "symplectic": ["integrator.type=symplectic"],
-    "paper_fast": ["fast_math=true"],  # the paper's, pair loop compiled with fast-math
-    "dbc_artificial_fast": ["boundary.type=dynamic", "viscosity.type=artificial", "fast_math=true"],
-    # SPHysics 2D v2.2's own model: its Monaghan wall force, wall particles dx apart, fluid dx from the walls
-    "sphysics": ["boundary.form=sphysics", "boundary.spacing_factor=1.0", "fluid_layout=sphysics"],
-    # the wave-propagation settings of docs/validation.md
-    "recommended": ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1"],
-}
-# ... with the kernel gradient correction of the pressure force: irregular seas lose 7-8 % instead of
-# 10-12.5 % by 1.5 Lp at Hm0/dx = 10, for 1.6-1.9x the cost per step (docs/irregular.md, docs/validation.md)
-PRESETS["recommended_kgc"] = PRESETS["recommended"] + ["terms+=[{type: kernel_correction}]"]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @dataclass
@@ -109,7 +75,7 @@ SCENES = {
 
 def study_sweep(scene: str, resolutions, methods: list[Method], workers: int = 1, threads: int = 1):
     """The sweep a study runs: methods x dx = scale / resolution, the scene's error metric."""
-    from .sweep import SweepSpec
+    from sphframe.studies.sweep import SweepSpec
 
     if scene not in SCENES:
         raise ValueError(f"unknown study scene {scene!r}; choose from {sorted(SCENES)}")
@@ -124,7 +90,7 @@ def run_study(scene: str, resolutions, methods: list[Method], out_dir: Path, log
               threads: int = 1):
     """Run the study as a sweep in ``out_dir/<scene>`` (cached, resumable), then write
     ``<scene>_study.csv`` and the Pareto chart ``<scene>_study.png`` in ``out_dir``."""
-    from .sweep import run_sweep
+    from sphframe.studies.sweep import run_sweep
 
     spec = study_sweep(scene, resolutions, methods, workers, threads)
     sc = SCENES[scene]

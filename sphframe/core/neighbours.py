@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
-from .particles import FLUID
+from sphframe.core.particles import FLUID
 
 TILE = 8  # strip width in cells
 REACH = 1  # cells of side (list radius)/REACH; the stencil spans REACH cells each way (2 was measured slower)

@@ -25,9 +25,9 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-from .config import ExperimentError
-from .sweep import is_finite_number
-from .convergence import convergence_chart, convergence_table, recommend_level
+from sphframe.experiment.config import ExperimentError
+from sphframe.studies.sweep import is_finite_number
+from sphframe.studies.convergence import convergence_chart, convergence_table, recommend_level
 
 
 def ladder(dx=None, start=None, ratio=None, levels=None) -> list[float]:
@@ -107,7 +107,7 @@ def write_csv(path: Path, rows: list[dict]) -> None:
 def run_convergence(spec, out: Path, tolerance: float = 0.05, base_dir=".", log=print, quiet=False):
     """Run the sweep ``spec`` (its grid holds ``dx``), then assess every metric; returns the
     summary rows and writes the files of the module docstring."""
-    from .sweep import build_metrics, run_sweep
+    from sphframe.studies.sweep import build_metrics, run_sweep
 
     if not (math.isfinite(tolerance) and 0.0 < tolerance < 1.0):
         raise ExperimentError(f"--tolerance {tolerance}: give a fraction in (0, 1), e.g. 0.05 for 5 %")

@@ -27,7 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from .output import DiskFull, OutputError, free_bytes
+from sphframe.run.output import DiskFull, OutputError, free_bytes
 
 FORMAT = 1
 #: simulation attributes a checkpoint holds besides the particle and rates arrays
