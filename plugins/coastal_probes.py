@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
+from sphframe.analysis.reference import OvertoppingReference
 from sphframe.interfaces import Probe, ProbeConfig
 from sphframe.registry import hookimpl
 
@@ -104,6 +105,10 @@ class OvertoppingConfig(_ProbeConfig):
         "net", description="'net': landward crossings add, seaward crossings subtract the particle "
         "volume (net flux through the section); 'first': each particle adds its volume the first time "
         "it crosses landward and never again (-)")
+    reference: OvertoppingReference | None = Field(
+        None, description="the published overtopping of this configuration, e.g. {mu: 61.2e-3, sigma: 12.3e-3, "
+        "waves: [2, 6], source: 'Didier & Neves (2010) Table 2, configuration 1'}: `sphframe analyse` prints it "
+        "beside the run's mu")
 
 
 class Overtopping(Probe):

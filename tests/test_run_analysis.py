@@ -140,8 +140,8 @@ def test_overtopping_statistics_recovered(run_file):
     assert r.inputs["H"] == (H, "experiment wavemakers.0.height")
     (ov,) = r.overtopping
     assert ov.total_volume == pytest.approx(VOLUMES.sum(), rel=1e-12)
-    # the first event: the cumulative volume passes dx^2/2 early in the first tongue
-    s = math.acos(1.0 - 2.0 * (0.5 * DX**2) / VOLUMES[0]) / math.pi
+    # the first event: the cumulative volume passes five particle volumes, 5 dx^2, early in the first tongue
+    s = math.acos(1.0 - 2.0 * (5 * DX**2) / VOLUMES[0]) / math.pi
     assert ov.t_first == pytest.approx(T_FIRST + s * DURATION, abs=2e-4)
     sel = VOLUMES[1:6]
     np.testing.assert_allclose(ov.stats.volumes, sel, rtol=1e-9)

@@ -45,6 +45,19 @@ def _volume_at(t, v, times):
     return np.interp(times, t, v)
 
 
+#: a net volume within this fraction of the record's largest |V| is round-off (a difference of equal sums
+#: of particle volumes), and is 0: the record's own resolution is one particle volume, far larger
+ROUND_OFF = 1e-9
+
+
+def _volumes_between(t, v, bounds):
+    """V(bounds[i+1]) - V(bounds[i]) (m^3/m), with differences that are round-off of the record set to 0."""
+    vol = np.diff(_volume_at(t, v, bounds))
+    scale = float(np.max(np.abs(v)))
+    vol[np.abs(vol) <= ROUND_OFF * scale] = 0.0
+    return vol
+
+
 def mean_discharge(t, cumulative_volume, t_start, t_end):
     """Mean overtopping discharge Q (m³/s per m) over the window [t_start, t_end] (s).
 
@@ -102,7 +115,8 @@ def per_wave_statistics(t, cumulative_volume, wave_times, n1, n2, H, g=G, ddof=1
         the paper's Table 6 better than 0 (σ/μ = 12.8 % reported; 12.1 % vs 10.8 % from the
         rounded values listed).
 
-    Definitions: V_i = V(wave_times[i]) - V(wave_times[i-1]) (linear interpolation of V),
+    Definitions: V_i = V(wave_times[i]) - V(wave_times[i-1]) (linear interpolation of V; a V_i within
+    :data:`ROUND_OFF` of the record's largest |V| is 0),
     T_i = wave_times[i] - wave_times[i-1], q_i = V_i / T_i, μ_i = q_i / (H √(gH));
     Q = Σ V_i / Σ T_i over i = n1..n2 (the volume overtopped in the window divided by its
     duration), μ = Q / (H √(gH)), σ = std(μ_i) and cv = σ / μ.
@@ -118,7 +132,7 @@ def per_wave_statistics(t, cumulative_volume, wave_times, n1, n2, H, g=G, ddof=1
     if not H > 0:
         raise ValueError("H must be > 0")
     bounds = w[n1 - 1 : n2 + 1]
-    vol = np.diff(_volume_at(t, v, bounds))
+    vol = _volumes_between(t, v, bounds)
     dur = np.diff(bounds)
     q = vol / dur
     scale = H * np.sqrt(g * H)
@@ -252,7 +266,7 @@ def irregular_overtopping(t, cumulative_volume, wave_times, threshold=0.0):
     thr = float(threshold)
     if not (math.isfinite(thr) and thr >= 0):
         raise ValueError(f"threshold must be >= 0 m^3/m, got {threshold}")
-    vol = np.diff(_volume_at(t, v, w))
+    vol = _volumes_between(t, v, w)
     over = vol > thr
     n_w, n_ow = int(vol.size), int(over.sum())
     duration = float(w[-1] - w[0])

@@ -1,9 +1,11 @@
-"""Reference data sets: CSV files with ``#`` comment lines (their sources) and a header row."""
+"""Reference data: CSV files with ``#`` comment lines (their sources) and a header row, and the
+published value an overtopping section names beside its measurement (:class:`OvertoppingReference`)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 #: the project's reference data (each file names its source in its header lines)
 DATA = Path(__file__).resolve().parents[2] / "validation" / "data"
@@ -20,3 +22,26 @@ def reference_data(name: str | Path) -> dict:
     head = [h.strip() for h in lines[0].split(",")]
     rows = np.array([[float(v) for v in l.split(",")] for l in lines[1:]])
     return {h: rows[:, k] for k, h in enumerate(head)}
+
+
+# --------------------------------------------------------------------------------------------------
+# a published value that an experiment names beside its measurement
+# --------------------------------------------------------------------------------------------------
+class OvertoppingReference(BaseModel):
+    """The published overtopping of the configuration an overtopping section measures, e.g. the
+    paper's mu for that configuration: ``sphframe analyse`` prints it beside the run's mu, with
+    the ratio, and marks it in the ``--plot`` figures."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    mu: float = Field(gt=0.0, description="reference dimensionless mean overtopping mu = Q / (H sqrt(g H)) (-)")
+    sigma: float | None = Field(None, ge=0.0, description="reference standard deviation of the per-wave mu_i (-)")
+    waves: tuple[int, int] | None = Field(None, description="first and last wave (1-based, inclusive) of the "
+                                          "reference statistics, e.g. [2, 6]; analyse says when its own differ")
+    source: str = Field(min_length=1, description="where the value comes from: paper, table, configuration")
+
+    @model_validator(mode="after")
+    def _waves_ordered(self):
+        if self.waves is not None and not 1 <= self.waves[0] <= self.waves[1]:
+            raise ValueError(f"waves must be [n1, n2] with 1 <= n1 <= n2, got {list(self.waves)}")
+        return self

@@ -183,6 +183,9 @@ class OvertoppingAnalysis:
     eurotop_design: float | None
     eurotop_inputs: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    threshold: float | None = None  # the volume (m^3/m) that marks the first event
+    threshold_how: str = ""  # how it was chosen
+    reference: dict | None = None  # the probe's published mu (sigma, waves, source) and "ratio" = mu / it
 
 
 @dataclass
@@ -364,15 +367,29 @@ def _structure_from_scene(experiment: dict, x_section: float):
     return None
 
 
-def _threshold_time(t, v, thr):
-    above = np.flatnonzero(v > thr)
-    if above.size == 0:
-        return None
-    i = int(above[0])
-    if i == 0:
-        return float(t[0])
-    v0, v1 = v[i - 1], v[i]
-    return float(t[i - 1] + (t[i] - t[i - 1]) * (thr - v0) / (v1 - v0))
+#: the first overtopping event is the cumulative volume passing this many particle volumes (dx^2 per
+#: metre in 2D, dx^3 in 3D) for good: fewer particles than this cannot carry an SPH density of their own
+#: (a kernel support holds 20-30 neighbours), so a handful thrown over the crest is spray, not a tongue.
+#: On the Saville runs at dx 0.05-0.1 m it moves the first event by 0.01-0.2 s (< 5 % of T) from the
+#: half-particle threshold of before; a single particle crossing and coming back no longer counts.
+FIRST_EVENT_PARTICLES = 5
+
+
+def _first_event(t, v, thr):
+    """(time, excursions): the time (s) from which the cumulative volume v stays above ``thr`` to the
+    end of the record (the last upward crossing of thr, linearly interpolated), or None if the record
+    ends at or below thr; ``excursions`` counts the earlier passes above thr that came back (water
+    that crossed the section and returned: not the first event)."""
+    above = v > thr
+    rises = int(np.count_nonzero(above[1:] & ~above[:-1])) + int(bool(above[0]))
+    low = np.flatnonzero(~above)
+    if low.size == 0:
+        return float(t[0]), 0
+    i = int(low[-1])
+    if i == v.size - 1:
+        return None, rises
+    v0, v1 = v[i], v[i + 1]
+    return float(t[i] + (t[i + 1] - t[i]) * (thr - v0) / (v1 - v0)), rises - 1
 
 
 ARRIVAL_FRACTION = 0.1  # a gauge's waves are counted from the first one this fraction of H high
@@ -555,7 +572,7 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
                 Hm0_r, Hm0_r_src = hs, hs_src
                 euro_T = irr_T if ts is not None else None
         ov = _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0_r, Hm0_r_src, cot,
-                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T)
+                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T, status=status)
         overtopping.append(ov)
         if do_irregular:
             irregular_ov.append(_analyse_irregular_overtopping(
@@ -595,62 +612,119 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
     return result
 
 
+def _first_threshold(threshold, dx, dim):
+    """The volume (m^3/m in 2D) that marks the first overtopping event, and how it was chosen."""
+    if threshold is not None:
+        return float(threshold), "given"
+    if not (math.isfinite(dx) and dx > 0):
+        raise RunAnalysisError("the run file has no particle spacing (attribute dx) to size the first "
+                               "overtopping event: give --threshold (m^3/m)")
+    return FIRST_EVENT_PARTICLES * dx**dim, f"{FIRST_EVENT_PARTICLES} particle volumes, {FIRST_EVENT_PARTICLES} dx^{dim}"
+
+
+def _record_end(t, status):
+    """'the record ends at t = 16 s' and, for a run that did not complete, its status."""
+    return f"the record ends at t = {t[-1]:.4g} s" + (f" (run status {status})" if status != "completed" else "")
+
+
+def _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes):
+    """(wave_times, how) of the regular statistics: the given times, or t_first + (j - lead) T over the
+    whole waves the record holds; (None, '') without a period or without overtopping.  Refuses waves
+    n1..n2 that the record does not hold whole."""
+    if wt_user is not None:
+        n_waves = wt_user.size - 1
+        if n2 > n_waves:
+            raise RunAnalysisError(f"overtopping probe {pr.name}: --wave-times give {n_waves} waves, fewer than "
+                                   f"n2 = {n2}: lower --n2 or give more times")
+        a, b = float(wt_user[n1 - 1]), float(wt_user[n2])
+        if a < t[0] or b > t[-1]:
+            raise RunAnalysisError(f"overtopping probe {pr.name}: waves {n1}..{n2} span t = {a:.4g}..{b:.4g} s, "
+                                   f"outside the record {t[0]:.4g}..{t[-1]:.4g} s: check --wave-times or --n1/--n2")
+        return wt_user, "given wave times"
+    if t_first is None or not T:
+        return None, ""
+    t0 = t_first - lead * T
+    if t0 < t[0]:
+        notes.append(f"the first wave would start at t = {t0:.4g} s, before the record: started at {t[0]:.4g} s")
+        t0 = float(t[0])
+    n_avail = int(np.floor((t[-1] - t0) / T * (1 + 1e-9)))
+    how = f"t_first + (j - {lead:g}) T, T = {T:.4g} s"
+    if n_avail < n2:
+        held = f"{n_avail} whole waves" if n_avail else "no whole wave"
+        raise RunAnalysisError(
+            f"overtopping probe {pr.name}: the record holds {held} of T = {T:.4g} s after the first overtopping "
+            f"(t = {t_first:.4g} s; {_record_end(t, status)}), fewer than n2 = {n2}: lower --n2 or run longer")
+    return t0 + T * np.arange(n_avail + 1), how
+
+
 def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
-                         cot_src, rc, swl, meta_sources, experiment, euro_T=None):
+                         cot_src, rc, swl, meta_sources, experiment, euro_T=None, status="completed"):
     t = pr.t
     v = pr.column("cumulative_volume")
     notes = []
     if t.size < 2:
         raise RunAnalysisError(f"overtopping probe {pr.name}: fewer than 2 samples in the file")
-    total = float(v[-1])
-    thr = threshold if threshold is not None else (0.5 * dx**dim if math.isfinite(dx) else 1e-12)
-    t_first = _threshold_time(t, v, thr)
-    wave_times, how = None, ""
-    if wt_user is not None:
-        wave_times, how = wt_user, "given wave times"
-    elif t_first is not None and T:
-        t0 = t_first - lead * T
-        if t0 < t[0]:
-            notes.append(f"the first wave would start at t = {t0:.4g} s, before the record: started at "
-                         f"{t[0]:.4g} s")
-            t0 = float(t[0])
-        n_avail = int(np.floor((t[-1] - t0) / T * (1 + 1e-9)))
-        if n_avail >= 1:
-            wave_times = t0 + T * np.arange(n_avail + 1)
-            how = f"t_first + (j - {lead:g}) T, T = {T:.4g} s"
-    stats = None
-    window = None
-    mu = None
-    Q = float("nan")
-    if t_first is None:
-        notes.append(f"no overtopping: the cumulative volume never exceeds {thr:.3g} m^3/m")
+    total = _zero_round_off(float(v[-1]), v)
+    thr, thr_how = _first_threshold(threshold, dx, dim)
+    t_first, excursions = _first_event(t, v, thr)
+    if excursions:
+        notes.append(f"{excursions} earlier pass(es) of the cumulative volume above {thr:.3g} m^3/m came back "
+                     f"below it (water that crossed the section and returned): not the first event")
+    wave_times, how = _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes)
+    stats = window = mu = None
+    if t_first is None and wt_user is None:
+        if status != "completed":
+            raise RunAnalysisError(
+                f"overtopping probe {pr.name}: no overtopping above {thr:.3g} m^3/m ({thr_how}) before the record "
+                f"stops ({_record_end(t, status)}): whether waves {n1}..{n2} overtop is unknown: resume or rerun it")
+        notes.append(f"no overtopping in the whole record (t = {t[0]:.4g}..{t[-1]:.4g} s): the cumulative volume "
+                     f"never stays above {thr:.3g} m^3/m ({thr_how})")
         Q = 0.0
         mu = 0.0 if H else None
     elif wave_times is None:
-        notes.append("no wave period known (give --period): Q over the whole record after the first event")
+        notes.append("no wave period known (give --period): Q over the record from the first event to its end, "
+                     "not over whole waves")
         Q = mean_discharge(t, v, t_first, float(t[-1])) if t[-1] > t_first else 0.0
         window = (t_first, float(t[-1]))
     else:
-        n_waves = wave_times.size - 1
-        if n2 > n_waves:
-            raise RunAnalysisError(
-                f"overtopping probe {pr.name}: the record holds {n_waves} waves ({how}, first overtopping "
-                f"at t = {t_first:.4g} s, record ends at {t[-1]:.4g} s), fewer than n2 = {n2}: lower --n2 "
-                f"or run longer")
         window = (float(wave_times[n1 - 1]), float(wave_times[n2]))
-        if window[0] < t[0] or window[1] > t[-1]:
-            raise RunAnalysisError(f"overtopping probe {pr.name}: waves {n1}..{n2} span t = {window[0]:.4g}.."
-                                   f"{window[1]:.4g} s, outside the record {t[0]:.4g}..{t[-1]:.4g} s: "
-                                   f"check --wave-times or --n1/--n2")
-        Q = mean_discharge(t, v, *window)
+        Q = _zero_round_off(mean_discharge(t, v, *window), v / (window[1] - window[0]))
         if H:
             stats = per_wave_statistics(t, v, wave_times, n1, n2, H, g=g)
             mu = stats.mu
         else:
             notes.append("no wave height known (give --height): mu, sigma not computed")
-    # EurOtop band
-    euro = {}
-    e_mean = e_design = None
+    ov = OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window, None, None,
+                             notes=notes, threshold=thr, threshold_how=thr_how,
+                             reference=_reference_of(pr, n1, n2, stats, notes))
+    _eurotop_regular(ov, pr, Hm0, Hm0_src, T, cot, cot_src, rc, swl, meta_sources, experiment, euro_T, g)
+    return ov
+
+
+def _zero_round_off(x, v):
+    """x, or 0 where it is round-off of the record v (within 1e-9 of its largest magnitude)."""
+    scale = float(np.max(np.abs(v))) if np.size(v) else 0.0
+    return 0.0 if abs(x) <= 1e-9 * scale else x
+
+
+def _reference_of(pr, n1, n2, stats, notes):
+    """The probe's ``reference`` (the published mu of the configuration) as a dict, with the ratio of
+    the run's mu to it; notes when its waves differ from n1..n2."""
+    ref = pr.config.get("reference")
+    if not isinstance(ref, dict) or not ref.get("mu"):
+        return None
+    out = dict(ref)
+    waves = ref.get("waves")
+    if waves and tuple(waves) != (n1, n2):
+        notes.append(f"the reference is over waves {waves[0]}..{waves[1]}, these statistics over waves {n1}..{n2}")
+    if stats is not None and stats.mu is not None:
+        out["ratio"] = stats.mu / float(ref["mu"])
+    return out
+
+
+def _eurotop_regular(ov, pr, Hm0, Hm0_src, T, cot, cot_src, rc, swl, meta_sources, experiment, euro_T, g):
+    """EurOtop's smooth-slope mean and design q beside a regular-wave section (indicative)."""
+    notes = ov.notes
     cot, cot_src, Rc, Rc_src = _structure_inputs(pr, cot, cot_src, rc, swl, meta_sources, experiment, notes)
     Te, Te_src = euro_T if euro_T is not None else (T, "T")
     missing = [n for n, val in (("Hm0 (--hm0 or --height)", Hm0), ("T (--period)", Te),
@@ -660,11 +734,10 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
     elif Rc < 0:
         notes.append(f"EurOtop band not computed: Rc = {Rc:.4g} m < 0")
     else:
-        e_mean = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="mean", g=g)
-        e_design = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="design", g=g)
-        euro = {"Hm0": (Hm0, Hm0_src), "Tm10": (Te, Te_src), "cot_alpha": (cot, cot_src), "Rc": (Rc, Rc_src)}
-    return OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window,
-                               e_mean, e_design, euro, notes)
+        ov.eurotop_mean = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="mean", g=g)
+        ov.eurotop_design = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="design", g=g)
+        ov.eurotop_inputs = {"Hm0": (Hm0, Hm0_src), "Tm10": (Te, Te_src), "cot_alpha": (cot, cot_src),
+                             "Rc": (Rc, Rc_src)}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -900,6 +973,49 @@ def _f(v, fmt=".4g"):
     return format(v, fmt)
 
 
+def _vol(x):
+    """A volume or discharge for the report: 0 printed as 0."""
+    return "0" if x == 0 else f"{x:.4g}"
+
+
+def _report_overtopping(r: RunAnalysis, ov: OvertoppingAnalysis) -> list[str]:
+    out = ["", f"overtopping {ov.probe}: total volume {_vol(ov.total_volume)} m^3/m"
+           + (f", first event at t = {ov.t_first:.4g} s (the volume stays above {ov.threshold:.3g} m^3/m, "
+              f"{ov.threshold_how})" if ov.t_first is not None else "")]
+    if ov.window is not None:
+        if ov.wave_times is not None:
+            out.append(f"  waves {r.n1}..{r.n2}: t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s ({ov.boundaries})")
+        else:
+            out.append(f"  t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s: the first event to the record's end")
+    out.append(f"  Q = {_vol(ov.Q)} m^3/s/m = {_vol(ov.Q * 1e3)} l/s/m")
+    if ov.stats is not None:
+        st = ov.stats
+        out.append(f"  mu = Q/(H sqrt(gH)) = {_vol(st.mu)}, sigma = {st.sigma:.4g}, sigma/mu = "
+                   + (f"{st.cv * 100:.3g} %" if math.isfinite(st.cv) else "--"))
+        out.append("  per wave V_i = [" + ", ".join(_vol(x) for x in st.volumes) + "] m^3/m, mu_i = ["
+                   + ", ".join(_vol(x) for x in st.mu_i) + "]")
+    ref = ov.reference
+    if ref is not None:
+        line = f"  reference mu = {ref['mu']:.4g}"
+        if ref.get("sigma") is not None:
+            line += f", sigma = {ref['sigma']:.4g}"
+        if ref.get("waves"):
+            line += f" (waves {ref['waves'][0]}..{ref['waves'][1]})"
+        line += f": {ref.get('source', 'the experiment')}"
+        if ref.get("ratio") is not None:
+            line += f"; mu / reference = {ref['ratio']:.3g}"
+        out.append(line)
+    if ov.eurotop_mean is not None:
+        ins = ", ".join(f"{k} = {v[0]:.4g}" for k, v in ov.eurotop_inputs.items())
+        out.append(f"  EurOtop 2018 smooth slope (indicative; irregular-wave formula): mean "
+                   f"{ov.eurotop_mean * 1e3:.4g} l/s/m, design {ov.eurotop_design * 1e3:.4g} l/s/m ({ins})")
+        if ov.Q > 0 and ov.eurotop_mean > 0:
+            out.append(f"  simulated / EurOtop mean = {ov.Q / ov.eurotop_mean:.3g}")
+    for n in ov.notes:
+        out.append(f"  note: {n}")
+    return out
+
+
 def _report(r: RunAnalysis) -> str:
     out = [f"run {r.path}: status {r.status}, t = {_f(r.time)} s; waves n1..n2 = {r.n1}..{r.n2}"]
     for key, (val, src) in r.inputs.items():
@@ -924,25 +1040,7 @@ def _report(r: RunAnalysis) -> str:
             if gg.note:
                 out.append(f"      note: {gg.note}")
     for ov in r.overtopping:
-        out.append("")
-        out.append(f"overtopping {ov.probe}: total volume {ov.total_volume:.4g} m^3/m"
-                   + (f", first event at t = {ov.t_first:.4g} s" if ov.t_first is not None else ""))
-        if ov.window is not None:
-            out.append(f"  waves {r.n1}..{r.n2}: t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s ({ov.boundaries})")
-        out.append(f"  Q = {ov.Q:.4g} m^3/s/m = {ov.Q * 1e3:.4g} l/s/m")
-        if ov.stats is not None:
-            st = ov.stats
-            out.append(f"  mu = Q/(H sqrt(gH)) = {st.mu:.4g}, sigma = {st.sigma:.4g}, sigma/mu = {st.cv * 100:.3g} %")
-            out.append("  per wave V_i = [" + ", ".join(f"{x:.4g}" for x in st.volumes) + "] m^3/m, mu_i = ["
-                       + ", ".join(f"{x:.4g}" for x in st.mu_i) + "]")
-        if ov.eurotop_mean is not None:
-            ins = ", ".join(f"{k} = {v[0]:.4g}" for k, v in ov.eurotop_inputs.items())
-            out.append(f"  EurOtop 2018 smooth slope (indicative; irregular-wave formula): mean "
-                       f"{ov.eurotop_mean * 1e3:.4g} l/s/m, design {ov.eurotop_design * 1e3:.4g} l/s/m ({ins})")
-            if ov.Q > 0 and ov.eurotop_mean > 0:
-                out.append(f"  simulated / EurOtop mean = {ov.Q / ov.eurotop_mean:.3g}")
-        for n in ov.notes:
-            out.append(f"  note: {n}")
+        out.extend(_report_overtopping(r, ov))
     if r.spectra:
         out.append("")
         segs = sorted({sp.segment_duration for sp in r.spectra if sp.segment_duration})
