@@ -14,6 +14,15 @@
 # and move the overtopping section (probes.1.x) to that configuration's crest start,
 # x = 2.25 + (3 - ds) * 10 + (ds + Rc) * 3:  1: 28.5, 2: 30.0, 3: 23.25, 4: 24.75 m, e.g.
 #   sphframe run examples/saville_1to3.yaml --set scene.0.segments.1.to_depth=1.5 --set probes.1.x=23.25
+# and name that configuration's paper values (Table 2: mu, sigma x 1e-3 over waves 2-6, SPHysics at
+# dx 0.05 m), which `sphframe analyse` prints beside the run's mu:
+#   1: 61.2, 12.3 (the section's reference below)
+#   2: --set probes.1.reference.mu=28.8e-3 --set probes.1.reference.sigma=2.8e-3 \
+#      --set "probes.1.reference.source=Didier & Neves (2010) Table 2, configuration 2"
+#   3: --set probes.1.reference.mu=66.2e-3 --set probes.1.reference.sigma=13.2e-3 \
+#      --set "probes.1.reference.source=Didier & Neves (2010) Table 2, configuration 3"
+#   4: --set probes.1.reference.mu=38.0e-3 --set probes.1.reference.sigma=9.4e-3 \
+#      --set "probes.1.reference.source=Didier & Neves (2010) Table 2, configuration 4"
 #
 # Resolution: dx = 0.05 m is the paper's (about 19,400 fluid particles, 0.7 h per wave period on one
 # 2008 core).  For a quick look use --set dx=0.1 (about 4,900 fluid particles, ~8x cheaper); the
@@ -71,7 +80,9 @@ integrator: {type: predictor_corrector, cfl: 0.2}
 xsph_epsilon: 0.0
 probes:
   - {type: gauge, name: gauges, x: [1.5, 6.0, 12.0, 18.0], interval: 0.02}   # m; 1.5 m: the generated wave
-  - {type: overtopping, name: overtopping, x: 28.5, interval: 0.01}         # m: crest start, configuration 1
+  - {type: overtopping, name: overtopping, x: 28.5, interval: 0.01,        # m: crest start, configuration 1
+     reference: {mu: 61.2e-3, sigma: 12.3e-3, waves: [2, 6],
+                 source: "Didier & Neves (2010) Table 2, configuration 1"}}
   - {type: energy, interval: 0.1}
 stability:
   # A particle driven through a repulsive wall by a breaking impact (or thrown out of the box) is

@@ -27,6 +27,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from .analysis.reference import without_references
 from .output import DiskFull, OutputError, free_bytes
 
 FORMAT = 1
@@ -179,6 +180,7 @@ def experiment_changes(stored, current) -> list[str]:
     a = json.loads(stored) if isinstance(stored, str) else stored
     b = json.loads(current) if isinstance(current, str) else current
     for exp in (a, b):
+        without_references(exp)  # a probe's published value to compare with is not part of the run
         for keys in IGNORED:
             node = exp
             for k in keys[:-1]:

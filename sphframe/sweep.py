@@ -216,8 +216,8 @@ def _plugins_used(exp, registry=None) -> list[tuple[str, Any]]:
 
 
 def run_key(exp, registry, with_code: bool = True) -> str:
-    """Content hash of a run: the validated experiment (output path, overwrite flag and checkpoint
-    section left out), the versions of sphframe, numba, numpy and of each plugin the experiment uses,
+    """Content hash of a run: the validated experiment (output path, overwrite flag, checkpoint
+    section and the probes' reference values left out), the versions of sphframe, numba, numpy and of each plugin the experiment uses,
     and a digest of the source files a run executes (sphframe's core and those plugins' modules;
     left out with ``with_code=False``, the key reuse_older_code matches on)."""
     import inspect
@@ -225,10 +225,12 @@ def run_key(exp, registry, with_code: bool = True) -> str:
     from importlib import metadata
 
     from . import __version__
+    from .analysis.reference import without_references
 
     data = exp.model_dump(mode="json")
     data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
     data.pop("checkpoint", None)  # restart files change how a run survives, not what it computes
+    without_references(data)  # nor does a probe's published value to compare with
     versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
     files = [Path(__file__).with_name(f"{m}.py") for m in _RUN_MODULES]
     for family, cfg in _plugins_used(exp, registry):

@@ -45,3 +45,13 @@ class OvertoppingReference(BaseModel):
         if self.waves is not None and not 1 <= self.waves[0] <= self.waves[1]:
             raise ValueError(f"waves must be [n1, n2] with 1 <= n1 <= n2, got {list(self.waves)}")
         return self
+
+
+def without_references(experiment: dict) -> dict:
+    """The experiment (a JSON dict, changed in place and returned) without its probes' ``reference``
+    entries: a published value to compare with changes what ``sphframe analyse`` prints, not what a
+    run computes, so the identity of a run (a sweep's cache key, a resume's check) leaves it out."""
+    for probe in experiment.get("probes") or []:
+        if isinstance(probe, dict):
+            probe.pop("reference", None)
+    return experiment
