@@ -47,9 +47,11 @@ class Energy(Probe):
         return ["kinetic", "potential"]
 
     def units(self):
-        return ["J", "J"]
+        unit = "J" if getattr(self, "_dim", 2) == 3 else "J/m"  # per unit width in 2D
+        return [unit, unit]
 
     def setup(self, sim):
+        self._dim = int(sim.ctx.dim)
         self._g = np.asarray(sim.ctx.gravity[: sim.ctx.dim], float)
 
     def sample(self, sim):

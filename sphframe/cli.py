@@ -177,6 +177,11 @@ def cmd_analyse(args) -> int:
                          toe_gauge=args.toe_gauge, wave_lag=args.wave_lag,
                          reflection_gauges=args.reflection_gauges, reflection_depth=args.reflection_depth)
     print(result.report())
+    if args.plot or args.plot_dir:
+        from .analysis.plots import plot_analysis
+
+        for png in plot_analysis(result, args.plot_dir):
+            print(f"figure: {png}")
     if args.json:
         try:
             with open(args.json, "w") as f:
@@ -391,6 +396,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="EurOtop: crest freeboard Rc (m; default the probe's y_min minus the still-water level)")
     a.add_argument("--harmonics", type=int, default=4, help="harmonics analysed at the gauges (default 4)")
     a.add_argument("--json", default=None, metavar="OUT.json", help="also write the results as JSON")
+    a.add_argument("--plot", action="store_true",
+                   help="also write the figures as PNG beside the run (cumulative overtopping with the wave "
+                   "windows, per-wave volumes, gauges and spectra, incident/reflected spectra, a dam break's "
+                   "front, energy)")
+    a.add_argument("--plot-dir", default=None, metavar="DIR", help="write the --plot figures into DIR (implies --plot)")
     a.set_defaults(func=cmd_analyse)
     rd = sub.add_parser("render", help="PNG snapshots of the particles, or probe time series")
     rd.add_argument("run", help="run output (HDF5)")
@@ -490,6 +500,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from .analysis.plots import PlotError
     from .analysis.run import RunAnalysisError
     from .output import OutputError
     from .render import RenderError
@@ -497,7 +508,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ExperimentError, OutputError, RunAnalysisError, RenderError) as exc:
+    except (ExperimentError, OutputError, RunAnalysisError, RenderError, PlotError) as exc:
         if getattr(args, "debug", False):
             traceback.print_exc()
         # arguments and file names that are not valid UTF-8 reach Python as lone surrogates

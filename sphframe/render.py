@@ -173,7 +173,9 @@ def plot_probes(path, out_png, probes=None, dpi: int = 120) -> Path:
     """Plot the probe time series of a run into one PNG, one panel per probe.
 
     Gauges: every eta* column; overtopping: cumulative volume; wall_force: force_x and force_y;
-    monitor: max_speed; any other probe: its columns that share the first column's unit.
+    monitor: max_speed; energy (last, a lower panel): the kinetic energy and the changes of the
+    potential and total energy from the start (J/m in 2D); any other probe: its columns that share the
+    first column's unit.
     ``probes`` selects probes by name (default all).  Returns the PNG path.
     """
     plt = _pyplot()
@@ -186,6 +188,7 @@ def plot_probes(path, out_png, probes=None, dpi: int = 120) -> Path:
             if unknown:
                 raise RenderError(f"no probe named {', '.join(unknown)} in {path}; it has: {', '.join(names)}")
             names = list(probes)
+        dim = int(f.attrs.get("dim", 2))
         panels = []
         for name in names:
             ds = f["probes"][name]
@@ -195,9 +198,23 @@ def plot_probes(path, out_png, probes=None, dpi: int = 120) -> Path:
             if isinstance(ptype, bytes):
                 ptype = ptype.decode()
             panels.append((name, cols, units, ptype, ds[...]))
-    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.6 * len(panels)), dpi=dpi, sharex=True,
-                             squeeze=False)
+    # energy last and lower than the others: a summary of the whole fluid, not a measurement at a place
+    panels.sort(key=lambda p: p[3] == "energy")
+    heights = [0.6 if p[3] == "energy" else 1.0 for p in panels]
+    fig, axes = plt.subplots(len(panels), 1, figsize=(10, 2.6 * sum(heights)), dpi=dpi, sharex=True,
+                             squeeze=False, gridspec_kw={"height_ratios": heights})
     for ax, (name, cols, units, ptype, data) in zip(axes[:, 0], panels):
+        if ptype == "energy" and {"kinetic", "potential"} <= set(cols):
+            from .analysis.front import energy_summary
+            from .analysis.plots import energy_panel
+
+            e = energy_summary(name, data[:, 0], data[:, cols.index("kinetic")], data[:, cols.index("potential")],
+                               dim)
+            if e is not None:
+                energy_panel(ax, e)  # kinetic, and the potential and total as changes from the start
+                ax.set_xlabel("")
+                ax.set_title(f"{name} ({ptype}, {e.unit})", fontsize=9)
+                continue
         idx = _panel_columns(cols, units, ptype)
         for i in idx:
             ax.plot(data[:, 0], data[:, i], lw=1.0, label=cols[i])

@@ -51,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .front import EnergySummary, FrontAnalysis, analyse_front, energy_summary
 from .linear import G
 from .overtopping import (EurotopVolumes, IrregularOvertopping, OvertoppingStatistics, eurotop_overtopping_volumes,
                           eurotop_smooth_slope, eurotop_smooth_slope_band, irregular_overtopping, mean_discharge,
@@ -244,6 +245,7 @@ class ReflectionAnalysis:
     incident: SpectralParameters | None = None  # Tp, Tm-1,0, ... of the incident spectrum
     band: tuple | None = None  # (f_min, f_max) of the moments (Hz)
     notes: list[str] = field(default_factory=list)
+    spectra: object = field(default=None, repr=False)  # the MansardFunkeResult (S_I, S_R over f), for figures
 
 
 @dataclass
@@ -262,6 +264,8 @@ class RunAnalysis:
     spectra: list[GaugeSpectrum] = field(default_factory=list)
     irregular_overtopping: list[IrregularOvertoppingAnalysis] = field(default_factory=list)
     reflection: ReflectionAnalysis | None = None
+    fronts: list[FrontAnalysis] = field(default_factory=list)  # front probes (the dam break's surge)
+    energies: list[EnergySummary] = field(default_factory=list)  # energy probes
 
     def to_dict(self) -> dict:
         """A JSON-serialisable view of the results."""
@@ -279,6 +283,8 @@ class RunAnalysis:
             return o
 
         d = asdict(self)
+        if d.get("reflection"):
+            d["reflection"].pop("spectra", None)  # the spectra themselves: for the figures only
         for g, src in zip(d["gauges"], self.gauges):
             g["waves"] = {"heights": src.waves.heights, "periods": src.waves.periods,
                           "crossing_times": src.waves.crossing_times}
@@ -409,6 +415,24 @@ def _arrived(waves: ZeroCrossingResult, H_ref: float | None):
     return ZeroCrossingResult(waves.heights[k:], waves.periods[k:], waves.crossing_times[k:]), k
 
 
+def gauge_records(run: RunFile, notes: list | None = None) -> dict:
+    """"probe/column" -> (probe, column, t, eta) of the finite samples of every gauge column (a probe
+    column whose name starts with ``eta``); a column with fewer than 3 is left out, with a note."""
+    out = {}
+    for name, pr in sorted(run.probes.items()):
+        for k, col in enumerate(pr.columns):
+            if k == 0 or not col.startswith("eta"):
+                continue
+            t, eta = pr.t, pr.data[:, k]
+            ok = np.isfinite(eta)
+            if ok.sum() < 3:
+                if notes is not None:
+                    notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
+                continue
+            out[f"{name}/{col}"] = (name, col, t[ok], eta[ok])
+    return out
+
+
 def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics, H_ref=None):
     waves, dropped = _arrived(zero_crossing(t, eta, "up"), H_ref)
     n = waves.n_waves
@@ -506,21 +530,12 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
 
     # ---- gauges ----------------------------------------------------------------------------------
     gauges = []
-    records = {}  # "probe/column" -> (probe, column, t, eta) of the finite samples
-    for name, pr in sorted(run.probes.items()):
-        for k, col in enumerate(pr.columns):
-            if k == 0 or not col.startswith("eta"):
-                continue
-            t, eta = pr.t, pr.data[:, k]
-            ok = np.isfinite(eta)
-            if ok.sum() < 3:
-                notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
-                continue
-            records[f"{name}/{col}"] = (name, col, t[ok], eta[ok])
-            try:
-                gauges.append(_analyse_gauge(name, col, t[ok], eta[ok], n1, n2, T, n_harmonics, H))
-            except ValueError as exc:
-                notes.append(f"gauge {name}/{col}: {exc}")
+    records = gauge_records(run, notes)
+    for name, col, t, eta in records.values():
+        try:
+            gauges.append(_analyse_gauge(name, col, t, eta, n1, n2, T, n_harmonics, H))
+        except ValueError as exc:
+            notes.append(f"gauge {name}/{col}: {exc}")
     first_gauge = next((gg for gg in gauges if gg.waves.n_waves > 0), None)
     if T is None and first_gauge is not None:
         T, T_src = first_gauge.mean_period, f"mean zero-crossing period of {first_gauge.probe}/{first_gauge.column}"
@@ -596,8 +611,9 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
         j = int(np.nanargmax(np.abs(m)))
         walls.append(WallForceSummary(name, float(fn[i]), float(pr.t[i]), float(m[j]), float(np.nanmean(fn))))
 
-    if not gauges and not overtopping and not walls:
-        notes.append("no gauge (eta* columns), overtopping or wall_force probe in the file")
+    fronts, energies = _fronts_and_energies(run, dim, g)
+    if not gauges and not overtopping and not walls and not fronts and not energies:
+        notes.append("no gauge (eta* columns), overtopping, wall_force, front or energy probe in the file")
     if run.lost:
         unit = "m^3/m" if dim == 2 else "m^3"
         line = (f"{run.lost} fluid particles were removed during the run (stability.lost_particles: "
@@ -606,7 +622,8 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
             line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
         notes.append(line)
     result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
-                         gauges, overtopping, walls, notes, bool(do_irregular), spectra, irregular_ov, reflection)
+                         gauges, overtopping, walls, notes, bool(do_irregular), spectra, irregular_ov, reflection,
+                         fronts, energies)
     if verbose:
         print(result.report())
     return result
@@ -655,6 +672,24 @@ def _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes)
             f"overtopping probe {pr.name}: the record holds {held} of T = {T:.4g} s after the first overtopping "
             f"(t = {t_first:.4g} s; {_record_end(t, status)}), fewer than n2 = {n2}: lower --n2 or run longer")
     return t0 + T * np.arange(n_avail + 1), how
+
+
+def _fronts_and_energies(run: RunFile, dim: int, g: float):
+    """The front probes (against the dam-break data where the scene is a dam break) and the energy
+    probes of the run."""
+    fronts, energies = [], []
+    driven = bool(run.experiment.get("wavemakers")) or any(
+        isinstance(it, dict) and it.get("pump") for it in run.experiment.get("scene") or [])
+    for name, pr in sorted(run.probes.items()):
+        if pr.data.shape[0] == 0:
+            continue
+        if pr.type == "front" and "position" in pr.columns:
+            fronts.append(analyse_front(name, pr.t, pr.column("position"), run.experiment, g=g))
+        elif pr.type == "energy" and {"kinetic", "potential"} <= set(pr.columns):
+            e = energy_summary(name, pr.t, pr.column("kinetic"), pr.column("potential"), dim, driven)
+            if e is not None:
+                energies.append(e)
+    return fronts, energies
 
 
 def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
@@ -844,6 +879,7 @@ def _reflection(records, names, depth, run, g) -> ReflectionAnalysis:
         return out
     out.notes.extend(str(w.message) for w in caught)
     out.kr, out.hm0_incident, out.hm0_reflected, out.band = mf.kr, mf.hm0_incident, mf.hm0_reflected, mf.band
+    out.spectra = mf
     try:
         out.incident = mf.incident
     except ValueError as exc:
@@ -1107,6 +1143,35 @@ def _report(r: RunAnalysis) -> str:
         for w in r.wall_forces:
             out.append(f"wall force {w.probe}: peak {w.peak_normal_force:.4g} N/m at t = {w.peak_time:.4g} s, "
                        f"mean {w.mean_normal_force:.4g} N/m, largest moment {w.peak_moment:.4g} N m/m")
+    for fr in r.fronts:
+        out.extend(_report_front(fr))
+    for e in r.energies:
+        out.append("")
+        out.append(f"energy {e.probe} ({e.unit}, t = {e.t[0]:.4g}..{e.t[-1]:.4g} s): kinetic peak {e.peak_kinetic:.4g} "
+                   f"at t = {e.peak_time:.4g} s, {e.kinetic[-1]:.4g} at the end; potential released "
+                   f"{e.released:.4g}; total at the end - at the start = {e.change:.4g}"
+                   + (" (the wavemakers' and pumps' work included)" if e.driven else
+                      f" ({e.change / e.released * 100:.3g} % of the potential released)" if e.released > 0 else ""))
+        for n in e.notes:
+            out.append(f"  note: {n}")
     for n in r.notes:
         out.append(f"note: {n}")
     return "\n".join(out)
+
+
+def _report_front(fr: FrontAnalysis) -> list[str]:
+    out = [""]
+    if fr.t.size == 0:
+        return out + [f"front {fr.probe}: no finite sample"]
+    col = fr.column
+    head = f"front {fr.probe}: x = {fr.position[0]:.4g} m at t = {fr.t[0]:.4g} s, {fr.position[-1]:.4g} m at t = {fr.t[-1]:.4g} s"
+    if col is not None:
+        head += (f"; dam break L = {col.width:.4g} m, H = {col.height:.4g} m ({col.source}): Z = (x - x_wall)/L = "
+                 f"{fr.Z[-1]:.4g} at T = t sqrt(2g/L) = {fr.T[-1]:.4g}")
+    out.append(head)
+    for c in fr.comparisons:
+        out.append(f"  against {c.label}: Z / Z_ref - 1 RMS {c.rms * 100:.3g} %, largest {c.max_abs * 100:.3g} % "
+                   f"({c.T.size} data times, T = {c.T[0]:.3g}..{c.T[-1]:.3g})")
+    for n in fr.notes:
+        out.append(f"  note: {n}")
+    return out
