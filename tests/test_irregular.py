@@ -670,3 +670,24 @@ def test_irregular_sea_with_kernel_correction_reaches_the_target_hm0_one_to_two_
     for x in (1.0, 1.5):
         assert abs(rows[x]["measured_over_target"] - 1.0) <= 0.10, rows[x]
         assert abs(rows[x]["Tp_measured"] / ig.TP - 1.0) <= 0.05, rows[x]
+
+
+def test_analyse_plot_irregular_sea(tmp_path, capsys):
+    """--plot on an irregular sea with a Mansard-Funke triple: the cumulative volume against EurOtop's q and
+    the per-wave volumes against its Weibull distribution, the gauges and spectra (with the target), and the
+    incident / reflected spectra."""
+    import matplotlib.image as mpimg
+
+    from sphframe.cli import main
+
+    path, xs = write_reflected_run(tmp_path / "refl.h5", kr=0.5)
+    triple = ",".join(f"eta_x{x:g}" for x in xs[:3])
+    assert main(["analyse", str(path), "--reflection-gauges", triple, "--plot-dir", str(tmp_path / "f")]) == 0
+    capsys.readouterr()
+    names = sorted(p.name for p in (tmp_path / "f").glob("*.png"))
+    assert names == ["refl_gauges.png", "refl_overtopping_crest.png", "refl_reflection.png"]
+    for name in names:
+        png = tmp_path / "f" / name
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+        img = mpimg.imread(png)[..., :3]
+        assert len(np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0)) > 20

@@ -63,8 +63,11 @@ class _Probe:
         return self._units
 
 
-def write_run(path, experiment=None, meta=None, snapshots=True, section=30.0, y_min=CREST, swl=SWL):
-    """A run file in the layout of sphframe.output, with known records."""
+def write_run(path, experiment=None, meta=None, snapshots=True, section=30.0, y_min=CREST, swl=SWL, end=END,
+              status="completed", volume=None, gauges=True, reference=None, extra_probes=()):
+    """A run file in the layout of sphframe.output, with known records: the gauges (unless ``gauges``
+    is False), the overtopping section (``volume(t)``, default the tongues of VOLUMES, and its
+    ``reference``), and ``extra_probes`` ((probe, rows(t)) pairs), sampled every DT up to ``end``."""
     w = OutputWriter(path, overwrite=True)
     # particles: a fluid block, a wall below it, a paddle at its left
     xs, ys = np.meshgrid(np.arange(30) * 0.02 + 0.01, np.arange(12) * 0.02 + 0.01)
@@ -84,14 +87,18 @@ def write_run(path, experiment=None, meta=None, snapshots=True, section=30.0, y_
     gauge = _Probe("gauges", "gauge", ["eta_x9.5", "eta_x10.0"], ["m", "m"])
     over = _Probe("crest", "overtopping", ["cumulative_volume", "particles_crossed", "rate",
                                            "seaward_crossings"], ["m^3/m", "-", "m^3/s/m", "-"],
-                  x=section, y_min=y_min)
-    for p in (gauge, over):
+                  x=section, y_min=y_min, **({"reference": reference} if reference else {}))
+    for p in ([gauge] if gauges else []) + [over] + [p for p, _ in extra_probes]:
         w.add_probe(p)
-    t = np.arange(int(round(END / DT)) + 1) * DT
-    e1, e2, v = eta1(t), eta2(t), cumulative(t)
+    t = np.arange(int(round(end / DT)) + 1) * DT
+    e1, e2, v = eta1(t), eta2(t), (volume or cumulative)(t)
+    extra = [(p.name, rows(t)) for p, rows in extra_probes]
     for k in range(t.size):
-        w.probe_row("gauges", t[k], (e1[k], e2[k]))
+        if gauges:
+            w.probe_row("gauges", t[k], (e1[k], e2[k]))
         w.probe_row("crest", t[k], (v[k], round(v[k] / DX**2), 0.0, 0.0))
+        for name, rows in extra:
+            w.probe_row(name, t[k], tuple(r[k] for r in rows))
     if snapshots:
         rng = np.random.default_rng(1)
         for k in range(3):
@@ -101,7 +108,7 @@ def write_run(path, experiment=None, meta=None, snapshots=True, section=30.0, y_
             vel[0, kind == 0] = 0.5 * k * p[1, kind == 0] + 0.01 * rng.random((kind == 0).sum())
             w.snapshot(10 * k, 0.5 * k, {"pos": p, "vel": vel, "rho": np.full(n, 1000.0),
                                          "pressure": 1000 * G * (0.24 - p[1])})
-    w.close("completed", steps=100, time=float(t[-1]))
+    w.close(status, steps=100, time=float(t[-1]))
     return path
 
 
@@ -303,3 +310,256 @@ def test_gauge_waves_are_counted_from_their_arrival():
     # without noise nothing is dropped
     g = _analyse_gauge("gauges", "eta_x1.5", t, wave, 2, 3, T, 2, 0.4)
     assert g.note == "" and np.all(g.waves.heights > 0.39)
+
+
+# ---------------------------------------------------------------------------------------------------
+# what the analysis refuses, and what it says
+# ---------------------------------------------------------------------------------------------------
+def test_interrupted_record_is_refused(tmp_path, capsys):
+    """A run stopped half a period after its first overtopping holds no whole wave: waves 2..6 are
+    refused in one line (not a Q over the half second left), as a record with 3 whole waves is."""
+    short = write_run(tmp_path / "stopped.h5", snapshots=False, end=T_FIRST + 0.5 * T, status="interrupted")
+    with pytest.raises(RunAnalysisError, match=r"holds no whole wave of T = 3\.79 s .*run status interrupted.*"
+                                               r"fewer than n2 = 6: lower --n2 or run longer"):
+        analyse_run(short)
+    assert main(["analyse", str(short)]) == 2
+    cap = capsys.readouterr()
+    assert cap.err.startswith("error: overtopping probe crest") and cap.err.count("\n") == 1
+    assert "waves 2..6: t =" not in cap.out and "Traceback" not in cap.err
+    three = write_run(tmp_path / "three.h5", snapshots=False, end=T_FIRST + 3.2 * T, status="interrupted")
+    with pytest.raises(RunAnalysisError, match="holds 3 whole waves"):
+        analyse_run(three)
+    (ov,) = analyse_run(three, n1=2, n2=3).overtopping  # the waves it does hold whole
+    np.testing.assert_allclose(ov.stats.volumes, VOLUMES[1:3], rtol=1e-9)
+    # stopped before any overtopping: "no overtopping" is not known either
+    early = write_run(tmp_path / "early.h5", snapshots=False, end=T_FIRST - 1.0, status="interrupted")
+    with pytest.raises(RunAnalysisError, match="whether waves 2..6 overtop is unknown"):
+        analyse_run(early)
+    # a completed run that never overtops says so, with Q = 0
+    dry = write_run(tmp_path / "dry.h5", snapshots=False, end=T_FIRST - 1.0)
+    (ov,) = analyse_run(dry).overtopping
+    assert ov.Q == 0.0 and ov.mu == 0.0 and any("no overtopping in the whole record" in n for n in ov.notes)
+
+
+def _blips(t):
+    """One particle crosses at 5.0 s and comes back at 5.3 s; eight cross at 7.0 s and come back at 7.5 s;
+    then the tongues of VOLUMES from T_FIRST."""
+    v = cumulative(t)
+    v += DX**2 * ((t >= 5.0) & (t < 5.3)) + 8 * DX**2 * ((t >= 7.0) & (t < 7.5))
+    return v
+
+
+def test_one_particle_blip_is_not_the_first_event(tmp_path, capsys):
+    path = write_run(tmp_path / "blip.h5", snapshots=False, volume=_blips)
+    r = analyse_run(path)
+    (ov,) = r.overtopping
+    assert ov.threshold == pytest.approx(5 * DX**2)
+    s = math.acos(1.0 - 2.0 * (5 * DX**2) / VOLUMES[0]) / math.pi
+    assert ov.t_first == pytest.approx(T_FIRST + s * DURATION, abs=2e-4)  # in the first tongue, not at 5 or 7 s
+    np.testing.assert_allclose(ov.stats.volumes, VOLUMES[1:6], rtol=1e-9)
+    assert any("1 earlier pass(es)" in n and "came back" in n for n in ov.notes)  # the eight particles
+    # the half-particle threshold of before would have taken the single particle at 5.0 s, had it stayed
+    stays = write_run(tmp_path / "spray.h5", snapshots=False,
+                      volume=lambda t: cumulative(t) + DX**2 * (t >= 5.0))
+    (ov2,) = analyse_run(stays).overtopping
+    assert ov2.t_first > T_FIRST
+    text = r.report()
+    assert "(the volume stays above" in text and "5 particle volumes" in text
+
+
+def test_round_off_volume_is_zero(tmp_path, capsys):
+    """A wave in which as much water crossed back as crossed over has V_i = 0, not the round-off of the
+    sums (here 0.1 + 0.2 before it and 0.3 after: 5.55e-17 apart)."""
+    before, after = 0.1 + 0.2, 0.3
+    assert before - after != 0.0  # the record's own difference is round-off, not 0
+
+    def record(t):
+        v = np.where(t < T_FIRST + 2.5 * T, before * np.clip((t - T_FIRST) / DURATION, 0, 1), after)
+        return v + 0.1 * np.clip((t - (T_FIRST + 4.0 * T)) / DURATION, 0, 1)  # a last tongue in wave 5
+
+    path = write_run(tmp_path / "zero.h5", snapshots=False, volume=record)
+    r = analyse_run(path, n1=2, n2=6)
+    (ov,) = r.overtopping
+    assert ov.stats.volumes[1] == 0.0 and ov.stats.volumes[2] == 0.0  # waves 3 and 4
+    text = r.report()
+    line = next(ln for ln in text.splitlines() if "per wave V_i" in ln)
+    assert "e-1" not in line and "[0, 0, 0, 0.1, 0]" in line, line
+
+
+def test_period_note(tmp_path, run_file):
+    text = analyse_run(run_file).report()
+    assert "T = 3.79 s  (experiment wavemakers.0.period)" in text and "no wave period known" not in text
+    assert "no wave period known" not in analyse_run(run_file, period=T).report()
+    # no period anywhere (no wavemaker, no gauge): Q from the first event to the end, said as such
+    bare = write_run(tmp_path / "noperiod.h5", experiment={"name": "bare"}, snapshots=False, gauges=False)
+    r = analyse_run(bare)
+    text = r.report()
+    assert "no wave period known (give --period)" in text and "waves 2..6: t =" not in text
+    assert "the first event to the record's end" in text
+    (ov,) = r.overtopping
+    assert ov.window == (ov.t_first, r.time)
+    assert ov.Q == pytest.approx((VOLUMES.sum() - 5 * DX**2) / (r.time - ov.t_first), rel=1e-9)
+    (ov,) = analyse_run(bare, period=T, height=H).overtopping
+    np.testing.assert_allclose(ov.stats.volumes, VOLUMES[1:6], rtol=1e-9)
+
+
+REF = {"mu": 61.2e-3, "sigma": 12.3e-3, "waves": [2, 6], "source": "Didier & Neves (2010) Table 2, configuration 1"}
+
+
+def test_reference_value_beside_mu(tmp_path, capsys):
+    path = write_run(tmp_path / "ref.h5", snapshots=False, reference=REF)
+    r = analyse_run(path)
+    (ov,) = r.overtopping
+    assert ov.reference["ratio"] == pytest.approx(ov.mu / REF["mu"], rel=1e-12)
+    text = r.report()
+    assert (f"reference mu = 0.0612, sigma = 0.0123 (waves 2..6): {REF['source']}; mu / reference = "
+            f"{ov.mu / REF['mu']:.3g}") in text
+    assert "the reference is over waves" not in text
+    assert "the reference is over waves 2..6, these statistics over waves 3..6" in analyse_run(path, n1=3).report()
+    assert "reference mu" not in analyse_run(write_run(tmp_path / "noref.h5", snapshots=False)).report()
+
+
+# the paper's Table 2 (docs/validation.md): mu, sigma of SPHysics at dx 0.05 m, waves 2-6
+PAPER = {1: (61.2e-3, 12.3e-3), 2: (28.8e-3, 2.8e-3), 3: (66.2e-3, 13.2e-3), 4: (38.0e-3, 9.4e-3)}
+
+
+def test_saville_example_names_each_configurations_reference():
+    """The example's overtopping section carries configuration 1's paper values, and the --set lines of its
+    header those of configurations 2-4; a reference is no part of a run's identity (sweep key, resume)."""
+    import re
+    import shlex
+    from pathlib import Path
+
+    from sphframe.checkpoint import experiment_changes
+    from sphframe.config import load_experiment
+    from sphframe.registry import get_registry
+    from sphframe.sweep import run_key
+
+    path = Path(__file__).resolve().parents[1] / "examples" / "saville_1to3.yaml"
+    head = path.read_text().split("\nname:")[0]
+    exp = load_experiment(path)
+    ref = exp.probes[1].reference
+    assert (ref.mu, ref.sigma, ref.waves) == (*PAPER[1], (2, 6)) and "configuration 1" in ref.source
+    for config in (2, 3, 4):
+        block = re.search(rf"#   {config}: (--set .*?)(?=\n#   \d: |\n#\s*\n|\n[^#])", head, re.S).group(1)
+        sets = [a for a in shlex.split(block.replace("\\\n#", " ")) if a != "--set"]
+        ref = load_experiment(path, sets).probes[1].reference
+        assert (ref.mu, ref.sigma) == PAPER[config] and f"configuration {config}" in ref.source, sets
+    other = load_experiment(path, ["probes.1.reference.mu=0.05"])
+    reg = get_registry()
+    assert run_key(exp, reg) == run_key(other, reg)
+    assert experiment_changes(exp.model_dump_json(), other.model_dump_json()) == []
+    assert experiment_changes(exp.model_dump_json(), load_experiment(path, ["probes.1.x=28.0"]).model_dump_json())
+
+
+# ---------------------------------------------------------------------------------------------------
+# the dam break's front and energy; the figures
+# ---------------------------------------------------------------------------------------------------
+L_DB = 0.146
+
+
+def write_dam_break(path, scale=1.05, height=2 * L_DB):
+    """A dam-break run file (Koshizuka & Oka's tank, a column L_DB wide): its front is Koshizuka & Oka's
+    data times ``scale``; the column's potential energy falls by 40 J/m, a quarter of it left as kinetic
+    energy at the end."""
+    from sphframe.analysis.reference import reference_data
+
+    ko = reference_data("koshizuka_oka_1996_front.csv")
+    exp = {"name": "dam_break_2d", "dx": L_DB / 40,
+           "scene": [{"type": "tank", "lower": [0.0, 0.0], "upper": [4 * L_DB, 3 * L_DB]},
+                     {"type": "fluid_block", "lower": [0.0, 0.0], "upper": [L_DB, height]}]}
+    w = OutputWriter(path, overwrite=True)
+    w.write_header(json.dumps(exp), {"sphframe": "test"}, dict(dim=2, dx=L_DB / 40, rho0=1000.0),
+                   {"pid": np.arange(4), "kind": np.zeros(4, np.int8), "mass": np.ones(4)})
+    front = _Probe("front", "front", ["position"], ["m"], band=[0.0, 0.05])
+    energy = _Probe("energy", "energy", ["kinetic", "potential"], ["J/m", "J/m"])
+    w.add_probe(front)
+    w.add_probe(energy)
+    t_ko = ko["T"] / math.sqrt(2 * G / L_DB)
+    t = np.unique(np.r_[np.linspace(0.0, 0.27, 271), t_ko[t_ko <= 0.27]])  # sampled at the data's times too
+    x = scale * L_DB * np.interp(t * math.sqrt(2 * G / L_DB), ko["T"], ko["Z"])
+    ep = 120.0 - 40.0 * (1 - np.exp(-t / 0.05))
+    ek = (120.0 - ep) * (1 - 0.75 * t / t[-1])
+    for k in range(t.size):
+        w.probe_row("front", t[k], (x[k],))
+        w.probe_row("energy", t[k], (ek[k], ep[k]))
+    w.close("completed", steps=10, time=float(t[-1]))
+    return path
+
+
+def test_dam_break_front_and_energy_reported(tmp_path):
+    r = analyse_run(write_dam_break(tmp_path / "db.h5"))
+    (fr,) = r.fronts
+    assert fr.column.width == pytest.approx(L_DB) and fr.column.height == pytest.approx(2 * L_DB)
+    ko = next(c for c in fr.comparisons if c.label.startswith("Koshizuka"))
+    assert ko.rms == pytest.approx(0.05, rel=1e-9) and ko.max_abs == pytest.approx(0.05, rel=1e-9)
+    assert ko.T[-1] <= 0.27 * math.sqrt(2 * G / L_DB)  # only the data times within the record
+    assert any(c.label.startswith("Martin & Moyce") for c in fr.comparisons)
+    (e,) = r.energies
+    assert e.unit == "J/m" and e.released == pytest.approx(40.0 * (1 - math.exp(-0.27 / 0.05)), rel=1e-9)
+    assert e.change == pytest.approx(-0.75 * e.released, rel=1e-9)
+    text = r.report()
+    assert "against Koshizuka & Oka (1996): Z / Z_ref - 1 RMS 5 %, largest 5 %" in text
+    assert "energy energy (J/m" in text and "(-75 % of the potential released)" in text
+    assert "no gauge" not in text
+    # a column of another aspect: the front reported, not compared
+    (fr,) = analyse_run(write_dam_break(tmp_path / "wide.h5", height=L_DB)).fronts
+    assert not fr.comparisons and any("H/L = 1" in n and "not compared" in n for n in fr.notes)
+
+
+def _is_png(path, min_bytes=10_000, min_colours=20):
+    import matplotlib.image as mpimg
+
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > min_bytes, path
+    img = mpimg.imread(path)[..., :3]
+    assert len(np.unique((img * 255).astype(np.uint8).reshape(-1, 3), axis=0)) > min_colours, path  # not blank
+    return True
+
+
+def test_plot_writes_the_figures(run_file, tmp_path, capsys):
+    out = tmp_path / "figs"
+    assert main(["analyse", str(run_file), "--plot-dir", str(out)]) == 0
+    printed = capsys.readouterr().out
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert pngs == ["synthetic_gauges.png", "synthetic_overtopping_crest.png"]
+    for p in out.glob("*.png"):
+        assert _is_png(p) and f"figure: {p}" in printed
+    # --plot: beside the run
+    db = write_dam_break(tmp_path / "db.h5")
+    assert main(["analyse", str(db), "--plot"]) == 0
+    for name in ("db_front.png", "db_energy.png"):
+        assert _is_png(tmp_path / name)
+    # a folder that cannot be made: one line, exit 2
+    (tmp_path / "file").write_text("")
+    assert main(["analyse", str(db), "--plot-dir", str(tmp_path / "file" / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: cannot write") and err.count("\n") == 1
+
+
+def test_probe_figure_energy_panel_per_unit_width(tmp_path):
+    """`sphframe render --probes`: the energy panel is the last and the lowest, in J/m in 2D, even for a
+    file whose energy probe wrote J."""
+    from sphframe.render import plot_probes
+
+    energy = _Probe("energy", "energy", ["kinetic", "potential"], ["J", "J"])
+    path = write_run(tmp_path / "e.h5", snapshots=False,
+                     extra_probes=[(energy, lambda t: (0.5 + 0 * t, 5e4 + 1e3 * np.sin(t)))])
+    import matplotlib.pyplot as plt
+
+    saved = {}
+    real = plt.Figure.savefig
+
+    def keep(fig, *a, **kw):
+        saved["axes"] = [(ax.get_title(), ax.get_ylabel(), ax.get_position().height) for ax in fig.axes]
+        return real(fig, *a, **kw)
+
+    plt.Figure.savefig = keep
+    try:
+        png = plot_probes(path, tmp_path / "p.png")
+    finally:
+        plt.Figure.savefig = real
+    assert _is_png(png)
+    titles = [a[0] for a in saved["axes"]]
+    assert titles[-1] == "energy (energy, J/m)" and saved["axes"][-1][1] == "energy (J/m)"
+    assert saved["axes"][-1][2] < 0.7 * min(a[2] for a in saved["axes"][:-1])

@@ -4,8 +4,9 @@
   floor against the left wall of a ``tank`` (the water column L wide, H high).
 * :func:`analyse_front` reads a ``front`` probe (leading-edge position, m) and, for a column H = 2 L
   high (the geometry of both data sets), compares Z = (x_front - x_wall) / L at T = t sqrt(2 g / L)
-  with Koshizuka & Oka (1996) and Martin & Moyce (1952, n^2 = 2) at the data's times within the record:
-  the relative errors Z / Z_ref - 1, their RMS and largest magnitude.
+  with Koshizuka & Oka (1996) and Martin & Moyce (1952, n^2 = 2) at the data's times within the record
+  (and data fronts short of the tank's far wall): the relative errors Z / Z_ref - 1, their RMS and
+  largest magnitude.
 * :func:`energy_summary` reads an ``energy`` probe (kinetic and potential energy of the fluid, J/m in
   2D): the peak kinetic energy, and the change of the total from its first sample as a fraction of the
   potential energy released (the first sample's potential minus the record's lowest).
@@ -42,6 +43,7 @@ class DamBreakColumn:
     wall: float
     floor: float
     source: str
+    end: float = math.inf  # the tank's far wall (m): the front stops there
 
 
 @dataclass
@@ -110,7 +112,8 @@ def dam_break_column(experiment: dict) -> DamBreakColumn | None:
     if not (width > 0 and height > 0 and abs(bx0 - tx0) <= touch and abs(by0 - ty0) <= touch):
         return None
     return DamBreakColumn(width, height, float(bx0), float(by0),
-                          f"the scene's fluid_block against the tank's left wall at x = {bx0:g} m")
+                          f"the scene's fluid_block against the tank's left wall at x = {bx0:g} m",
+                          float(tanks[0]["upper"][0]))
 
 
 def analyse_front(name: str, t, position, experiment: dict, g: float = 9.81) -> FrontAnalysis:
@@ -138,7 +141,8 @@ def analyse_front(name: str, t, position, experiment: dict, g: float = 9.81) -> 
             out.notes.append(f"{label}: {exc}")
             continue
         sel = np.ones(ref["T"].size, bool) if keep is None else np.isclose(ref[keep[0]], keep[1])
-        sel &= (ref["T"] >= T[0]) & (ref["T"] <= T[-1]) & (ref["Z"] > 0)
+        # the data's channels were longer: their fronts beyond this tank's far wall are not comparable
+        sel &= (ref["T"] >= T[0]) & (ref["T"] <= T[-1]) & (ref["Z"] > 0) & (ref["Z"] < (col.end - col.wall) / col.width)
         if not sel.any():
             out.notes.append(f"{label}: no data time within the record (T <= {T[-1]:.3g})")
             continue

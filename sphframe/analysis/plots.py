@@ -63,17 +63,21 @@ def _save(fig, out: Path, dpi) -> Path:
 
 
 # ---- overtopping --------------------------------------------------------------------------------
+MAX_SHADED = 60  # the most wave windows shaded one by one in the cumulative volume
+
+
 def cumulative_panel(ax, t, volume, wave_times=None, n1=None, n2=None, t_first=None, threshold=None,
                      eurotop=None, title=None):
-    """The cumulative overtopped volume (l/m) over t (s); every wave window shaded (waves n1..n2
-    darker, numbered), the first event and its threshold marked; ``eurotop`` = (q, (q5, q95), t0, t1)
+    """The cumulative overtopped volume (l/m) over t (s); every other wave window shaded (up to
+    MAX_SHADED waves; waves n1..n2 in blue, numbered), the first event and its threshold marked; ``eurotop`` = (q, (q5, q95), t0, t1)
     draws EurOtop's mean q (m^3/s/m) and band as volumes from t0."""
     ax.plot(t, np.asarray(volume) * 1e3, "k-", lw=1.0, label="overtopped volume")
     if wave_times is not None:
         w = np.asarray(wave_times)
+        every = w.size <= MAX_SHADED + 1  # a long irregular record: the windows would be a grey blur
         for j, (a, b) in enumerate(zip(w[:-1], w[1:]), start=1):
             used = n1 is not None and n1 <= j <= n2
-            if used or j % 2:
+            if used or (every and j % 2):
                 ax.axvspan(a, b, color="tab:blue" if used else "0.85", alpha=0.25 if used else 0.5, lw=0)
             if used:
                 ax.text(0.5 * (a + b), 0.98, str(j), transform=ax.get_xaxis_transform(), ha="center", va="top",
