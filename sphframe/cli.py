@@ -361,8 +361,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "(boundaries t_first + (j - lead) T, or --wave-times) and the EurOtop smooth-slope "
                        "band.  Irregular waves (an irregular wavemaker, or --hm0/--tm given): Hm0, Tp, Tm-1,0, "
                        "Tm01, Tm02 at each gauge, and per-wave overtopping volumes between the toe gauge's zero "
-                       "down-crossings (N_ow, Pov, Vmax, q) beside EurOtop's q band, Pov and Vmax.  Values not "
-                       "given are taken from the run file where it has them.")
+                       "down-crossings (N_ow, Pov, Vmax, q) beside EurOtop's q band, Pov and Vmax.  Front probes "
+                       "of a dam break: against Koshizuka & Oka's and Martin & Moyce's data; energy probes: the "
+                       "budget.  Values not given are taken from the run file where it has them; statistics over "
+                       "waves the record does not hold whole are refused.  --plot writes the figures as PNG.")
     a.add_argument("run", help="run output (HDF5)")
     a.add_argument("--n1", type=int, default=2, help="first wave of the statistics (1-based, default 2)")
     a.add_argument("--n2", type=int, default=6, help="last wave of the statistics (inclusive, default 6)")
@@ -373,7 +375,8 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--lead", type=float, default=0.25,
                    help="waves start this many periods before the first overtopping event (default 0.25)")
     a.add_argument("--threshold", type=float, default=None,
-                   help="cumulative volume marking the first overtopping event (m^3/m; default dx^2/2)")
+                   help="cumulative volume marking the first overtopping event: the record stays above it from "
+                   "then on (m^3/m; default five particle volumes, 5 dx^2)")
     a.add_argument("--hm0", type=float, default=None,
                    help="EurOtop Hm0 at the toe (m; default: the toe gauge's spectral Hm0 for irregular waves, "
                    "else H); giving it adds the irregular-wave analysis")

@@ -77,25 +77,11 @@ def main():
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    import matplotlib
+    from sphframe.analysis.plots import front_panel, pyplot
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
-    for label, T, Z in curves:
-        ax.plot(T, Z, lw=1.5, label=label)
-    ax.plot(ko["T"], ko["Z"], "ks", ms=5, label="Koshizuka & Oka (1996)")
-    for a, mk in ((0.028575, "o"), (0.05715, "^")):
-        sel = np.isclose(mm["a_m"], a)
-        ax.plot(mm["T"][sel], mm["Z"][sel], "k" + mk, mfc="none", ms=5,
-                label=f"Martin & Moyce (1952), a = {a * 1000:.1f} mm")
-    ax.set_xlim(0, 3.3)
-    ax.set_ylim(0.8, 4.2)
-    ax.set_xlabel("T = t sqrt(2g/L)")
-    ax.set_ylabel("Z = x_front / L")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    front_panel(ax, curves)  # the curves and Koshizuka & Oka's and Martin & Moyce's data, as `sphframe analyse --plot`
     fig.tight_layout()
     fig_path = ROOT / "docs" / "figures" / "dam_break_front.png"
     fig_path.parent.mkdir(parents=True, exist_ok=True)

@@ -18,7 +18,6 @@ EurOtop's Weibull distribution, and the incident / reflected spectra against the
 """
 import argparse
 import csv
-import math
 from pathlib import Path
 
 import numpy as np
@@ -79,48 +78,21 @@ def write_csv(path, header, rows):
 
 
 def figure(path, r, io, out):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from sphframe.analysis import spectra as sp
+    """The cumulative volume against EurOtop's mean q, the per-wave volumes against its Weibull distribution
+    and the incident / reflected spectra: the panels of ``sphframe analyse --plot``."""
+    from sphframe.analysis import plots
     from sphframe.analysis.run import read_run
 
+    plt = plots.pyplot()
     run = read_run(path)
     ov = run.probes["overtopping"]
-    st, ev, rf = io.stats, io.eurotop_volumes, r.reflection
+    st = io.stats
     fig, ax = plt.subplots(1, 3, figsize=(15, 4.2))
-    ax[0].plot(ov.t, ov.column("cumulative_volume") * 1e3, "k-", lw=1)
-    t0, t1 = st.wave_times[0], st.wave_times[-1]
-    ax[0].plot([t0, t1], [0, io.eurotop_mean * (t1 - t0) * 1e3], "r--", label="EurOtop mean q")
-    lo, hi = io.eurotop_band
-    ax[0].fill_between([t0, t1], [0, lo * (t1 - t0) * 1e3], [0, hi * (t1 - t0) * 1e3], color="r", alpha=0.15,
-                       label="EurOtop 5-95 %")
-    ax[0].set(xlabel="t (s)", ylabel="overtopped volume (l/m)", title=f"q = {st.q * 1e3:.3g} l/s/m over {st.n_waves} waves")
-    ax[0].legend(fontsize=8)
-    v = st.exceedance
-    if v.size:
-        p = np.arange(1, v.size + 1) / (v.size + 1)
-        ax[1].semilogy(p, v * 1e3, "ko", ms=4, label=f"sphframe (N_ow = {st.n_overtopping})")
-        pp = np.linspace(0.005, 0.995, 200)
-        ax[1].semilogy(pp, ev.a * (-np.log(pp)) ** (1 / ev.b) * 1e3, "r-", label=f"EurOtop Weibull (b = {ev.b:.2f})")
-    ax[1].set(xlabel="probability of exceedance (-)", ylabel="volume per wave (l/m)",
-              title=f"Pov = {st.pov:.2f} (EurOtop {ev.pov:.2f}), Vmax = {st.vmax * 1e3:.3g} l/m "
-                    f"(EurOtop {ev.vmax * 1e3:.3g})")
-    if v.size:
-        ax[1].legend(fontsize=8)
-    g = run.probes["gauges"]
-    t, cols = g.t, [g.column(c) for c in TRIPLE]
-    sel = t >= rf.t_start
-    mf = sp.reflection_mansard_funke(t[sel], *(c[sel] for c in cols), rf.positions, rf.depth)
-    wm = run.experiment["wavemakers"][0]
-    ax[2].plot(mf.f, mf.S_incident, "k-", label=f"incident (Hm0 {rf.hm0_incident:.3f} m)")
-    ax[2].plot(mf.f, mf.S_reflected, "b-", label=f"reflected (Kr {rf.kr:.2f})")
-    ax[2].plot(mf.f, sp.jonswap(mf.f, wm["hm0"], wm["tp"], wm.get("gamma", 3.3)), "r--",
-               label=f"target JONSWAP (Hm0 {wm['hm0']} m)")
-    ax[2].set(xlim=(0, 3.0 / wm["tp"]), xlabel="f (Hz)", ylabel="S (m²/Hz)", title="sea at the triple 3.4-4.2 m")
-    ax[2].legend(fontsize=8)
+    plots.cumulative_panel(ax[0], ov.t, ov.column("cumulative_volume"), st.wave_times,
+                           eurotop=(io.eurotop_mean, io.eurotop_band, st.wave_times[0], st.wave_times[-1]),
+                           title=f"q = {st.q * 1e3:.3g} l/s/m over {st.n_waves} waves")
+    plots.exceedance_panel(ax[1], io)
+    plots.reflection_panel(ax[2], r.reflection, plots.target_of(run.experiment))
     fig.tight_layout()
     fig.savefig(out, dpi=110)
     plt.close(fig)

@@ -17,13 +17,24 @@
 
       t_j = t_first + (j - lead) T,  j = 0, 1, 2, ...    (wave j + 1 lasts from t_j to t_j+1)
 
-  where t_first is the time at which the cumulative volume first exceeds ``threshold`` (default half
-  a particle volume, dx²/2; linear interpolation between samples) and ``lead`` (in periods, default
+  where t_first, the first overtopping event, is the time from which the cumulative volume stays
+  above ``threshold`` (default five particle volumes, 5 dx² per metre in 2D: see
+  FIRST_EVENT_PARTICLES; linear interpolation between samples) to the end of the record, so that
+  spray or water that crosses and comes back is not an event, and ``lead`` (in periods, default
   0.25) starts each wave a little before its overtopping tongue arrives, so that a tongue arriving a
   little early is not split between two waves.  The mean discharge Q, μ = Q/(H√(gH)), the per-wave
   σ and σ/μ between waves n1 and n2 come from
-  :func:`~sphframe.analysis.overtopping.per_wave_statistics`.  Beside them, the EurOtop (2018)
-  smooth-slope mean and design values (an indicative band: the formula is for irregular waves).
+  :func:`~sphframe.analysis.overtopping.per_wave_statistics`, over whole waves of the record only:
+  waves n1..n2 that the record does not hold whole are refused (RunAnalysisError: lower n2 or run
+  longer), as is "no overtopping" on a run that did not complete.  A net volume within round-off of
+  zero is 0.  Beside them, the EurOtop (2018) smooth-slope mean and design values (an indicative
+  band: the formula is for irregular waves), and the probe's ``reference`` (the published μ of the
+  configuration, e.g. the paper's) with the ratio μ / reference.
+
+* **Front and energy** — a ``front`` probe of a dam break (one fluid_block against a tank's left
+  wall) against Koshizuka & Oka's and Martin & Moyce's fronts; an ``energy`` probe's peak kinetic
+  energy and the change of the total (:mod:`sphframe.analysis.front`).  Figures of all of these:
+  :func:`sphframe.analysis.plots.plot_analysis` (``sphframe analyse RUN --plot``).
 
 * **Incident and reflected sea** (``reflection_gauges``, three gauge columns seaward of the toe):
   Mansard & Funke's separation (:func:`~sphframe.analysis.spectra.reflection_mansard_funke`) gives Kr
@@ -481,7 +492,9 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
     hm0, cot_alpha, rc : EurOtop inputs: spectral height at the toe Hm0 (m, default H), cotangent
         of the seaward slope (-), crest freeboard Rc (m).
     lead : how far (in periods, -) the first wave starts before the first overtopping event.
-    threshold : cumulative volume (m³/m) that marks the first overtopping event; default dx²/2.
+    threshold : cumulative volume (m³/m) that marks the first overtopping event (the record stays above
+        it from then on); default FIRST_EVENT_PARTICLES dx^dim.  Given, it is also the volume above
+        which a wave of an irregular sea counts as overtopping (default there dx^dim / 2).
     n_harmonics : number of harmonics of the gauge analysis (fundamental included).
     verbose : print the report.
     tm : EurOtop's spectral period Tm-1,0 at the toe (s); default the toe gauge's.
