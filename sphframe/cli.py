@@ -180,8 +180,11 @@ def cmd_analyse(args) -> int:
     if args.plot or args.plot_dir:
         from .analysis.plots import plot_analysis
 
-        for png in plot_analysis(result, args.plot_dir):
+        pngs = plot_analysis(result, args.plot_dir)
+        for png in pngs:
             print(f"figure: {png}")
+        if not pngs:
+            print("no figure: the run has no gauge, overtopping, front or energy probe")
     if args.json:
         try:
             with open(args.json, "w") as f:

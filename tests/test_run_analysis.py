@@ -331,14 +331,24 @@ def test_interrupted_record_is_refused(tmp_path, capsys):
         analyse_run(three)
     (ov,) = analyse_run(three, n1=2, n2=3).overtopping  # the waves it does hold whole
     np.testing.assert_allclose(ov.stats.volumes, VOLUMES[1:3], rtol=1e-9)
-    # stopped before any overtopping: "no overtopping" is not known either
+    # stopped before any overtopping: "no overtopping" is not known either, nor on a run that completed
+    # before the gauge in front of the section saw six waves (here 1), nor without a gauge to count them
     early = write_run(tmp_path / "early.h5", snapshots=False, end=T_FIRST - 1.0, status="interrupted")
-    with pytest.raises(RunAnalysisError, match="whether waves 2..6 overtop is unknown"):
+    with pytest.raises(RunAnalysisError, match=r"gauges/eta_x10.0 in front of it recorded only 1 whole wave\(s\), "
+                                               r"fewer than n2 = 6: whether waves 1..6 overtop is unknown: resume"):
         analyse_run(early)
-    # a completed run that never overtops says so, with Q = 0
-    dry = write_run(tmp_path / "dry.h5", snapshots=False, end=T_FIRST - 1.0)
+    short = write_run(tmp_path / "short.h5", snapshots=False, end=T_FIRST - 1.0)
+    with pytest.raises(RunAnalysisError, match=r"only 1 whole wave.*run longer \(time.end\)"):
+        analyse_run(short)
+    blind = write_run(tmp_path / "blind.h5", snapshots=False, end=T_FIRST - 1.0, gauges=False)
+    with pytest.raises(RunAnalysisError, match="no gauge counts the waves that reached the structure"):
+        analyse_run(blind)
+    # a run whose gauge saw its waves and that never overtops says so, with Q = 0
+    dry = write_run(tmp_path / "dry.h5", snapshots=False, volume=lambda t: 0.0 * t)
     (ov,) = analyse_run(dry).overtopping
-    assert ov.Q == 0.0 and ov.mu == 0.0 and any("no overtopping in the whole record" in n for n in ov.notes)
+    assert ov.Q == 0.0 and ov.mu == 0.0
+    assert any("no overtopping in the whole record" in n and "whole waves at the gauge gauges/eta_x10.0" in n
+               for n in ov.notes), ov.notes
 
 
 def _blips(t):
@@ -502,6 +512,10 @@ def test_dam_break_front_and_energy_reported(tmp_path):
     assert "against Koshizuka & Oka (1996): Z / Z_ref - 1 RMS 5 %, largest 5 %" in text
     assert "energy energy (J/m" in text and "(-75 % of the potential released)" in text
     assert "no gauge" not in text
+    assert main(["analyse", str(tmp_path / "db.h5"), "--json", str(tmp_path / "db.json")]) == 0
+    d = json.loads((tmp_path / "db.json").read_text())
+    assert d["fronts"][0]["comparisons"][0]["rms"] == pytest.approx(ko.rms)
+    assert d["energies"][0]["change"] == pytest.approx(e.change)
     # a column of another aspect: the front reported, not compared
     (fr,) = analyse_run(write_dam_break(tmp_path / "wide.h5", height=L_DB)).fronts
     assert not fr.comparisons and any("H/L = 1" in n and "not compared" in n for n in fr.notes)

@@ -473,6 +473,30 @@ def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics, H_ref=Non
                          note)
 
 
+def _check_options(n1, n2, period, height, hm0, cot_alpha, rc, lead, tm, wave_lag, reflection_gauges,
+                   reflection_depth):
+    """Refuse options out of their range, each in one line naming it."""
+    if not 1 <= n1 <= n2:
+        raise RunAnalysisError(f"waves: need 1 <= n1 <= n2, got n1 = {n1}, n2 = {n2}")
+    for label, v in (("period", period), ("height", height), ("hm0", hm0), ("cot_alpha", cot_alpha)):
+        if v is not None and not v > 0:
+            raise RunAnalysisError(f"{label} must be > 0, got {v}")
+    if rc is not None and rc < 0:
+        raise RunAnalysisError(f"rc (crest freeboard) must be >= 0 m for EurOtop, got {rc}")
+    if not 0.0 <= lead < 1.0:
+        raise RunAnalysisError(f"lead must be in [0, 1) periods, got {lead}")
+    for label, v in (("tm", tm),):
+        if v is not None and not v > 0:
+            raise RunAnalysisError(f"{label} must be > 0, got {v}")
+    if wave_lag is not None and not (math.isfinite(wave_lag) and wave_lag >= 0):
+        raise RunAnalysisError(f"wave_lag must be >= 0 s, got {wave_lag}")
+    if reflection_gauges is not None and len(reflection_gauges) != 3:
+        raise RunAnalysisError(f"reflection_gauges: give three gauge columns (seaward first), got "
+                               f"{len(reflection_gauges)}: {', '.join(map(str, reflection_gauges))}")
+    if reflection_depth is not None and not (math.isfinite(reflection_depth) and reflection_depth > 0):
+        raise RunAnalysisError(f"reflection_depth must be > 0 m, got {reflection_depth}")
+
+
 def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, height: float | None = None,
                 wave_times=None, hm0: float | None = None, cot_alpha: float | None = None,
                 rc: float | None = None, lead: float = 0.25, threshold: float | None = None,
@@ -511,25 +535,8 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
     reflection_depth : still-water depth at those gauges (m); default the flume scene's at their middle.
     """
     n1, n2 = int(n1), int(n2)
-    if not 1 <= n1 <= n2:
-        raise RunAnalysisError(f"waves: need 1 <= n1 <= n2, got n1 = {n1}, n2 = {n2}")
-    for label, v in (("period", period), ("height", height), ("hm0", hm0), ("cot_alpha", cot_alpha)):
-        if v is not None and not v > 0:
-            raise RunAnalysisError(f"{label} must be > 0, got {v}")
-    if rc is not None and rc < 0:
-        raise RunAnalysisError(f"rc (crest freeboard) must be >= 0 m for EurOtop, got {rc}")
-    if not 0.0 <= lead < 1.0:
-        raise RunAnalysisError(f"lead must be in [0, 1) periods, got {lead}")
-    for label, v in (("tm", tm),):
-        if v is not None and not v > 0:
-            raise RunAnalysisError(f"{label} must be > 0, got {v}")
-    if wave_lag is not None and not (math.isfinite(wave_lag) and wave_lag >= 0):
-        raise RunAnalysisError(f"wave_lag must be >= 0 s, got {wave_lag}")
-    if reflection_gauges is not None and len(reflection_gauges) != 3:
-        raise RunAnalysisError(f"reflection_gauges: give three gauge columns (seaward first), got "
-                               f"{len(reflection_gauges)}: {', '.join(map(str, reflection_gauges))}")
-    if reflection_depth is not None and not (math.isfinite(reflection_depth) and reflection_depth > 0):
-        raise RunAnalysisError(f"reflection_depth must be > 0 m, got {reflection_depth}")
+    _check_options(n1, n2, period, height, hm0, cot_alpha, rc, lead, tm, wave_lag, reflection_gauges,
+                   reflection_depth)
     run = read_run(path)
     notes = []
     inputs = {}
@@ -600,7 +607,8 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
                 Hm0_r, Hm0_r_src = hs, hs_src
                 euro_T = irr_T if ts is not None else None
         ov = _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0_r, Hm0_r_src, cot,
-                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T, status=status)
+                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T, status=status,
+                                  gauges=gauges)
         overtopping.append(ov)
         if do_irregular:
             irregular_ov.append(_analyse_irregular_overtopping(
@@ -613,27 +621,13 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
     if tm is not None:
         inputs["Tm10"] = (float(tm), "option")
 
-    # ---- wall forces -----------------------------------------------------------------------------
-    walls = []
-    for name, pr in sorted(run.probes.items()):
-        if pr.type != "wall_force" or pr.data.shape[0] == 0:
-            continue
-        fn = pr.column("normal_force")
-        m = pr.column("moment")
-        i = int(np.nanargmax(fn))
-        j = int(np.nanargmax(np.abs(m)))
-        walls.append(WallForceSummary(name, float(fn[i]), float(pr.t[i]), float(m[j]), float(np.nanmean(fn))))
-
+    # ---- wall forces, fronts, energy ---------------------------------------------------------------
+    walls = _wall_forces(run)
     fronts, energies = _fronts_and_energies(run, dim, g)
     if not gauges and not overtopping and not walls and not fronts and not energies:
         notes.append("no gauge (eta* columns), overtopping, wall_force, front or energy probe in the file")
     if run.lost:
-        unit = "m^3/m" if dim == 2 else "m^3"
-        line = (f"{run.lost} fluid particles were removed during the run (stability.lost_particles: "
-                f"remove; the `lost` table): {run.lost_volume:.4g} {unit} of water")
-        if overtopping:
-            line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
-        notes.append(line)
+        notes.append(_lost_note(run, dim, overtopping))
     result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
                          gauges, overtopping, walls, notes, bool(do_irregular), spectra, irregular_ov, reflection,
                          fronts, energies)
@@ -687,6 +681,30 @@ def _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes)
     return t0 + T * np.arange(n_avail + 1), how
 
 
+def _wall_forces(run: RunFile) -> list[WallForceSummary]:
+    """The peak and mean normal force and the largest moment of each wall_force probe."""
+    walls = []
+    for name, pr in sorted(run.probes.items()):
+        if pr.type != "wall_force" or pr.data.shape[0] == 0:
+            continue
+        fn = pr.column("normal_force")
+        m = pr.column("moment")
+        i = int(np.nanargmax(fn))
+        j = int(np.nanargmax(np.abs(m)))
+        walls.append(WallForceSummary(name, float(fn[i]), float(pr.t[i]), float(m[j]), float(np.nanmean(fn))))
+    return walls
+
+
+def _lost_note(run: RunFile, dim: int, overtopping) -> str:
+    """The volume of the fluid particles removed during the run, beside the overtopped volume."""
+    unit = "m^3/m" if dim == 2 else "m^3"
+    line = (f"{run.lost} fluid particles were removed during the run (stability.lost_particles: "
+            f"remove; the `lost` table): {run.lost_volume:.4g} {unit} of water")
+    if overtopping:
+        line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
+    return line
+
+
 def _fronts_and_energies(run: RunFile, dim: int, g: float):
     """The front probes (against the dam-break data where the scene is a dam break) and the energy
     probes of the run."""
@@ -706,7 +724,7 @@ def _fronts_and_energies(run: RunFile, dim: int, g: float):
 
 
 def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
-                         cot_src, rc, swl, meta_sources, experiment, euro_T=None, status="completed"):
+                         cot_src, rc, swl, meta_sources, experiment, euro_T=None, status="completed", gauges=()):
     t = pr.t
     v = pr.column("cumulative_volume")
     notes = []
@@ -721,12 +739,9 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
     wave_times, how = _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes)
     stats = window = mu = None
     if t_first is None and wt_user is None:
-        if status != "completed":
-            raise RunAnalysisError(
-                f"overtopping probe {pr.name}: no overtopping above {thr:.3g} m^3/m ({thr_how}) before the record "
-                f"stops ({_record_end(t, status)}): whether waves {n1}..{n2} overtop is unknown: resume or rerun it")
-        notes.append(f"no overtopping in the whole record (t = {t[0]:.4g}..{t[-1]:.4g} s): the cumulative volume "
-                     f"never stays above {thr:.3g} m^3/m ({thr_how})")
+        counted = _waves_at_structure(pr, gauges, n2, t, status)
+        notes.append(f"no overtopping in the whole record (t = {t[0]:.4g}..{t[-1]:.4g} s; {counted}): the "
+                     f"cumulative volume never stays above {thr:.3g} m^3/m ({thr_how})")
         Q = 0.0
         mu = 0.0 if H else None
     elif wave_times is None:
@@ -747,6 +762,29 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
                              reference=_reference_of(pr, n1, n2, stats, notes))
     _eurotop_regular(ov, pr, Hm0, Hm0_src, T, cot, cot_src, rc, swl, meta_sources, experiment, euro_T, g)
     return ov
+
+
+def _waves_at_structure(pr, gauges, n2, t, status):
+    """How a record without overtopping is known to span waves 1..n2 at the structure: the gauge nearest
+    to the section on its seaward side (else the last gauge) recorded n2 whole waves after their arrival.
+    Refuses a record that does not show it: no overtopping then says nothing of waves 1..n2."""
+    x_sec, direction = pr.config.get("x"), float(pr.config.get("direction", 1) or 1)
+    seaward = [gg for gg in gauges if gg.x is not None and x_sec is not None and direction * (x_sec - gg.x) > 0]
+    gauge = (min(seaward, key=lambda gg: direction * (x_sec - gg.x)) if seaward else gauges[-1] if gauges
+             else None)
+    end = _record_end(t, status)
+    if gauge is None:
+        raise RunAnalysisError(f"overtopping probe {pr.name}: no overtopping before {end.replace('the record ends at ', '')}"
+                               f", and no gauge counts the waves that reached the structure: whether waves 1..{n2} "
+                               f"overtop is unknown: add a gauge in front of the structure, or run longer")
+    name = f"{gauge.probe}/{gauge.column}"
+    if gauge.waves.n_waves < n2:
+        held = f"only {gauge.waves.n_waves}" if gauge.waves.n_waves else "no"
+        fix = "resume it or run longer" if status != "completed" else "run longer (time.end)"
+        raise RunAnalysisError(f"overtopping probe {pr.name}: no overtopping before {end.replace('the record ends at ', '')}"
+                               f", but the gauge {name} in front of it recorded {held} whole wave(s), fewer than "
+                               f"n2 = {n2}: whether waves 1..{n2} overtop is unknown: {fix}")
+    return f"{gauge.waves.n_waves} whole waves at the gauge {name}"
 
 
 def _zero_round_off(x, v):
