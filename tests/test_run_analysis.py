@@ -577,3 +577,16 @@ def test_probe_figure_energy_panel_per_unit_width(tmp_path):
     titles = [a[0] for a in saved["axes"]]
     assert titles[-1] == "energy (energy, J/m)" and saved["axes"][-1][1] == "energy (J/m)"
     assert saved["axes"][-1][2] < 0.7 * min(a[2] for a in saved["axes"][:-1])
+
+
+def test_a_window_of_few_particles_is_said_to_be_coarse(tmp_path, run_file):
+    """Waves 2..6 that carry a handful of particle volumes (a coarse dx): Q is given with how much one
+    particle moves it."""
+    path = write_run(tmp_path / "few.h5", snapshots=False, volume=lambda t: 0.1 * cumulative(t))
+    (ov,) = analyse_run(path).overtopping
+    k = ov.Q * (ov.window[1] - ov.window[0]) / DX**2
+    assert k < 50
+    assert any(f"carried {k:.3g} particle volumes in all: one particle more or less moves Q by {100 / k:.2g} %" in n
+               for n in ov.notes), ov.notes
+    (ov,) = analyse_run(run_file).overtopping
+    assert not any("particle volumes in all" in n for n in ov.notes)

@@ -752,6 +752,7 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
     else:
         window = (float(wave_times[n1 - 1]), float(wave_times[n2]))
         Q = _zero_round_off(mean_discharge(t, v, *window), v / (window[1] - window[0]))
+        _resolution_note(Q * (window[1] - window[0]), dx, dim, n1, n2, notes)
         if H:
             stats = per_wave_statistics(t, v, wave_times, n1, n2, H, g=g)
             mu = stats.mu
@@ -785,6 +786,21 @@ def _waves_at_structure(pr, gauges, n2, t, status):
                                f", but the gauge {name} in front of it recorded {held} whole wave(s), fewer than "
                                f"n2 = {n2}: whether waves 1..{n2} overtop is unknown: {fix}")
     return f"{gauge.waves.n_waves} whole waves at the gauge {name}"
+
+
+#: a window's overtopped volume below this many particle volumes is said to be coarsely resolved
+FEW_PARTICLES = 50
+
+
+def _resolution_note(volume, dx, dim, n1, n2, notes):
+    """A note when waves n1..n2 carried only a few particle volumes: Q then moves by 1/K of itself for
+    one particle more or less (K the number of particle volumes)."""
+    if not (math.isfinite(dx) and dx > 0) or volume <= 0:
+        return
+    k = volume / dx**dim
+    if k < FEW_PARTICLES:
+        notes.append(f"waves {n1}..{n2} carried {k:.3g} particle volumes in all: one particle more or less moves Q "
+                     f"by {100 / k:.2g} % (a finer dx resolves it)")
 
 
 def _zero_round_off(x, v):
