@@ -116,7 +116,7 @@ def per_wave_panel(ax, wave_times, volumes, n1, n2, reference_volume=None, refer
                   label=reference_label or "reference")
     ax.set(xlabel="wave", ylabel="volume per wave (l/m)")
     ax.set_xticks(j)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="best")
     ax.grid(alpha=0.3, axis="y")
 
 
