@@ -177,6 +177,14 @@ def cmd_analyse(args) -> int:
                          toe_gauge=args.toe_gauge, wave_lag=args.wave_lag,
                          reflection_gauges=args.reflection_gauges, reflection_depth=args.reflection_depth)
     print(result.report())
+    if args.plot or args.plot_dir:
+        from sphframe.analysis.plots import plot_analysis
+
+        pngs = plot_analysis(result, args.plot_dir)
+        for png in pngs:
+            print(f"figure: {png}")
+        if not pngs:
+            print("no figure: the run has no gauge, overtopping, front or energy probe")
     if args.json:
         try:
             with open(args.json, "w") as f:
@@ -356,8 +364,10 @@ def build_parser() -> argparse.ArgumentParser:
                        "(boundaries t_first + (j - lead) T, or --wave-times) and the EurOtop smooth-slope "
                        "band.  Irregular waves (an irregular wavemaker, or --hm0/--tm given): Hm0, Tp, Tm-1,0, "
                        "Tm01, Tm02 at each gauge, and per-wave overtopping volumes between the toe gauge's zero "
-                       "down-crossings (N_ow, Pov, Vmax, q) beside EurOtop's q band, Pov and Vmax.  Values not "
-                       "given are taken from the run file where it has them.")
+                       "down-crossings (N_ow, Pov, Vmax, q) beside EurOtop's q band, Pov and Vmax.  Front probes "
+                       "of a dam break: against Koshizuka & Oka's and Martin & Moyce's data; energy probes: the "
+                       "budget.  Values not given are taken from the run file where it has them; statistics over "
+                       "waves the record does not hold whole are refused.  --plot writes the figures as PNG.")
     a.add_argument("run", help="run output (HDF5)")
     a.add_argument("--n1", type=int, default=2, help="first wave of the statistics (1-based, default 2)")
     a.add_argument("--n2", type=int, default=6, help="last wave of the statistics (inclusive, default 6)")
@@ -368,7 +378,8 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("--lead", type=float, default=0.25,
                    help="waves start this many periods before the first overtopping event (default 0.25)")
     a.add_argument("--threshold", type=float, default=None,
-                   help="cumulative volume marking the first overtopping event (m^3/m; default dx^2/2)")
+                   help="cumulative volume marking the first overtopping event: the record stays above it from "
+                   "then on (m^3/m; default five particle volumes, 5 dx^2)")
     a.add_argument("--hm0", type=float, default=None,
                    help="EurOtop Hm0 at the toe (m; default: the toe gauge's spectral Hm0 for irregular waves, "
                    "else H); giving it adds the irregular-wave analysis")
@@ -391,6 +402,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="EurOtop: crest freeboard Rc (m; default the probe's y_min minus the still-water level)")
     a.add_argument("--harmonics", type=int, default=4, help="harmonics analysed at the gauges (default 4)")
     a.add_argument("--json", default=None, metavar="OUT.json", help="also write the results as JSON")
+    a.add_argument("--plot", action="store_true",
+                   help="also write the figures as PNG beside the run (cumulative overtopping with the wave "
+                   "windows, per-wave volumes, gauges and spectra, incident/reflected spectra, a dam break's "
+                   "front, energy)")
+    a.add_argument("--plot-dir", default=None, metavar="DIR", help="write the --plot figures into DIR (implies --plot)")
     a.set_defaults(func=cmd_analyse)
     rd = sub.add_parser("render", help="PNG snapshots of the particles, or probe time series")
     rd.add_argument("run", help="run output (HDF5)")
@@ -490,6 +506,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from sphframe.analysis.plots import PlotError
     from sphframe.analysis.run import RunAnalysisError
     from sphframe.run.output import OutputError
     from sphframe.analysis.render import RenderError
@@ -497,7 +514,7 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (ExperimentError, OutputError, RunAnalysisError, RenderError) as exc:
+    except (ExperimentError, OutputError, RunAnalysisError, RenderError, PlotError) as exc:
         if getattr(args, "debug", False):
             traceback.print_exc()
         # arguments and file names that are not valid UTF-8 reach Python as lone surrogates

@@ -1,9 +1,12 @@
-"""Reference data sets: CSV files with ``#`` comment lines (their sources) and a header row."""
+"""Reference data: CSV files with ``#`` comment lines (their sources) and a header row, and the
+published value an overtopping section names beside its measurement (its model,
+:class:`OvertoppingReference`, is part of the experiment: ``sphframe.experiment.reference``)."""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+from sphframe.experiment.reference import OvertoppingReference, without_references  # noqa: F401  (re-exported)
 
 #: the project's reference data (each file names its source in its header lines)
 DATA = Path(__file__).resolve().parents[2] / "validation" / "data"

@@ -1,6 +1,6 @@
 """Analysis of a run's HDF5 file: waves at the gauges, overtopping discharge against EurOtop.
 
-``analyse_run(path, ...)`` reads the probes of one run (see :mod:`sphframe.output` for the layout):
+``analyse_run(path, ...)`` reads the probes of one run (see :mod:`sphframe.run.output` for the layout):
 
 * **Gauges** — every probe column whose name starts with ``eta`` (e.g. ``eta_x9.5``: surface
   elevation in m above the still-water level, the gauge's x in the name): zero up-crossing wave
@@ -17,13 +17,24 @@
 
       t_j = t_first + (j - lead) T,  j = 0, 1, 2, ...    (wave j + 1 lasts from t_j to t_j+1)
 
-  where t_first is the time at which the cumulative volume first exceeds ``threshold`` (default half
-  a particle volume, dx²/2; linear interpolation between samples) and ``lead`` (in periods, default
+  where t_first, the first overtopping event, is the time from which the cumulative volume stays
+  above ``threshold`` (default five particle volumes, 5 dx² per metre in 2D: see
+  FIRST_EVENT_PARTICLES; linear interpolation between samples) to the end of the record, so that
+  spray or water that crosses and comes back is not an event, and ``lead`` (in periods, default
   0.25) starts each wave a little before its overtopping tongue arrives, so that a tongue arriving a
   little early is not split between two waves.  The mean discharge Q, μ = Q/(H√(gH)), the per-wave
   σ and σ/μ between waves n1 and n2 come from
-  :func:`~sphframe.analysis.overtopping.per_wave_statistics`.  Beside them, the EurOtop (2018)
-  smooth-slope mean and design values (an indicative band: the formula is for irregular waves).
+  :func:`~sphframe.analysis.overtopping.per_wave_statistics`, over whole waves of the record only:
+  waves n1..n2 that the record does not hold whole are refused (RunAnalysisError: lower n2 or run
+  longer), as is "no overtopping" on a run that did not complete.  A net volume within round-off of
+  zero is 0.  Beside them, the EurOtop (2018) smooth-slope mean and design values (an indicative
+  band: the formula is for irregular waves), and the probe's ``reference`` (the published μ of the
+  configuration, e.g. the paper's) with the ratio μ / reference.
+
+* **Front and energy** — a ``front`` probe of a dam break (one fluid_block against a tank's left
+  wall) against Koshizuka & Oka's and Martin & Moyce's fronts; an ``energy`` probe's peak kinetic
+  energy and the change of the total (:mod:`sphframe.analysis.front`).  Figures of all of these:
+  :func:`sphframe.analysis.plots.plot_analysis` (``sphframe analyse RUN --plot``).
 
 * **Incident and reflected sea** (``reflection_gauges``, three gauge columns seaward of the toe):
   Mansard & Funke's separation (:func:`~sphframe.analysis.spectra.reflection_mansard_funke`) gives Kr
@@ -51,6 +62,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sphframe.analysis.front import EnergySummary, FrontAnalysis, analyse_front, energy_summary
 from sphframe.analysis.linear import G
 from sphframe.analysis.overtopping import (EurotopVolumes, IrregularOvertopping, OvertoppingStatistics, eurotop_overtopping_volumes,
                           eurotop_smooth_slope, eurotop_smooth_slope_band, irregular_overtopping, mean_discharge,
@@ -183,6 +195,9 @@ class OvertoppingAnalysis:
     eurotop_design: float | None
     eurotop_inputs: dict = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    threshold: float | None = None  # the volume (m^3/m) that marks the first event
+    threshold_how: str = ""  # how it was chosen
+    reference: dict | None = None  # the probe's published mu (sigma, waves, source) and "ratio" = mu / it
 
 
 @dataclass
@@ -241,6 +256,7 @@ class ReflectionAnalysis:
     incident: SpectralParameters | None = None  # Tp, Tm-1,0, ... of the incident spectrum
     band: tuple | None = None  # (f_min, f_max) of the moments (Hz)
     notes: list[str] = field(default_factory=list)
+    spectra: object = field(default=None, repr=False)  # the MansardFunkeResult (S_I, S_R over f), for figures
 
 
 @dataclass
@@ -259,6 +275,8 @@ class RunAnalysis:
     spectra: list[GaugeSpectrum] = field(default_factory=list)
     irregular_overtopping: list[IrregularOvertoppingAnalysis] = field(default_factory=list)
     reflection: ReflectionAnalysis | None = None
+    fronts: list[FrontAnalysis] = field(default_factory=list)  # front probes (the dam break's surge)
+    energies: list[EnergySummary] = field(default_factory=list)  # energy probes
 
     def to_dict(self) -> dict:
         """A JSON-serialisable view of the results."""
@@ -276,6 +294,8 @@ class RunAnalysis:
             return o
 
         d = asdict(self)
+        if d.get("reflection"):
+            d["reflection"].pop("spectra", None)  # the spectra themselves: for the figures only
         for g, src in zip(d["gauges"], self.gauges):
             g["waves"] = {"heights": src.waves.heights, "periods": src.waves.periods,
                           "crossing_times": src.waves.crossing_times}
@@ -364,15 +384,29 @@ def _structure_from_scene(experiment: dict, x_section: float):
     return None
 
 
-def _threshold_time(t, v, thr):
-    above = np.flatnonzero(v > thr)
-    if above.size == 0:
-        return None
-    i = int(above[0])
-    if i == 0:
-        return float(t[0])
-    v0, v1 = v[i - 1], v[i]
-    return float(t[i - 1] + (t[i] - t[i - 1]) * (thr - v0) / (v1 - v0))
+#: the first overtopping event is the cumulative volume passing this many particle volumes (dx^2 per
+#: metre in 2D, dx^3 in 3D) for good: fewer particles than this cannot carry an SPH density of their own
+#: (a kernel support holds 20-30 neighbours), so a handful thrown over the crest is spray, not a tongue.
+#: On the Saville runs at dx 0.05-0.1 m it moves the first event by 0.01-0.2 s (< 5 % of T) from the
+#: half-particle threshold of before; a single particle crossing and coming back no longer counts.
+FIRST_EVENT_PARTICLES = 5
+
+
+def _first_event(t, v, thr):
+    """(time, excursions): the time (s) from which the cumulative volume v stays above ``thr`` to the
+    end of the record (the last upward crossing of thr, linearly interpolated), or None if the record
+    ends at or below thr; ``excursions`` counts the earlier passes above thr that came back (water
+    that crossed the section and returned: not the first event)."""
+    above = v > thr
+    rises = int(np.count_nonzero(above[1:] & ~above[:-1])) + int(bool(above[0]))
+    low = np.flatnonzero(~above)
+    if low.size == 0:
+        return float(t[0]), 0
+    i = int(low[-1])
+    if i == v.size - 1:
+        return None, rises
+    v0, v1 = v[i], v[i + 1]
+    return float(t[i] + (t[i + 1] - t[i]) * (thr - v0) / (v1 - v0)), rises - 1
 
 
 ARRIVAL_FRACTION = 0.1  # a gauge's waves are counted from the first one this fraction of H high
@@ -390,6 +424,24 @@ def _arrived(waves: ZeroCrossingResult, H_ref: float | None):
     if k == 0:
         return waves, 0
     return ZeroCrossingResult(waves.heights[k:], waves.periods[k:], waves.crossing_times[k:]), k
+
+
+def gauge_records(run: RunFile, notes: list | None = None) -> dict:
+    """"probe/column" -> (probe, column, t, eta) of the finite samples of every gauge column (a probe
+    column whose name starts with ``eta``); a column with fewer than 3 is left out, with a note."""
+    out = {}
+    for name, pr in sorted(run.probes.items()):
+        for k, col in enumerate(pr.columns):
+            if k == 0 or not col.startswith("eta"):
+                continue
+            t, eta = pr.t, pr.data[:, k]
+            ok = np.isfinite(eta)
+            if ok.sum() < 3:
+                if notes is not None:
+                    notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
+                continue
+            out[f"{name}/{col}"] = (name, col, t[ok], eta[ok])
+    return out
 
 
 def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics, H_ref=None):
@@ -421,42 +473,9 @@ def _analyse_gauge(probe, column, t, eta, n1, n2, period, n_harmonics, H_ref=Non
                          note)
 
 
-def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, height: float | None = None,
-                wave_times=None, hm0: float | None = None, cot_alpha: float | None = None,
-                rc: float | None = None, lead: float = 0.25, threshold: float | None = None,
-                n_harmonics: int = 4, g: float = G, verbose: bool = False, tm: float | None = None,
-                toe_gauge: str | None = None, wave_lag: float | None = None,
-                irregular: bool | None = None, reflection_gauges=None,
-                reflection_depth: float | None = None) -> RunAnalysis:
-    """Analyse the gauges, overtopping and wall-force probes of a run file (see the module doc).
-
-    Parameters
-    ----------
-    path : the run's HDF5 file.
-    n1, n2 : first and last wave (1-based, inclusive) of the statistics (the paper: 2 and 6).
-    period : wave period T (s); height : reference wave height H (m) of μ = Q/(H√(gH)).
-    wave_times : explicit wave boundaries (s), N + 1 increasing times for N waves, instead of
-        t_first + (j - lead) T.
-    hm0, cot_alpha, rc : EurOtop inputs: spectral height at the toe Hm0 (m, default H), cotangent
-        of the seaward slope (-), crest freeboard Rc (m).
-    lead : how far (in periods, -) the first wave starts before the first overtopping event.
-    threshold : cumulative volume (m³/m) that marks the first overtopping event; default dx²/2.
-    n_harmonics : number of harmonics of the gauge analysis (fundamental included).
-    verbose : print the report.
-    tm : EurOtop's spectral period Tm-1,0 at the toe (s); default the toe gauge's.
-    toe_gauge : the gauge column ("eta_x9.5" or "probe/eta_x9.5") whose zero down-crossings bound the
-        waves of the irregular overtopping statistics and whose spectrum gives Hm0 and Tm-1,0;
-        default the gauge nearest to the overtopping section on its seaward side.
-    wave_lag : shift (s) of the toe gauge's down-crossings; default the quiet lag (the shift in
-        [0, mean period) that puts the boundaries where least water crosses).
-    irregular : force (True) or skip (False) the irregular-wave analysis; default: done when the run's
-        wavemaker is irregular or ``hm0``/``tm``/``reflection_gauges`` is given.
-    reflection_gauges : three gauge columns ("eta_x3.4" or "probe/eta_x3.4"), x from the names, for the
-        Mansard-Funke separation of the incident and reflected sea (Kr; the incident Hm0 and Tm-1,0 are
-        EurOtop's inputs unless ``hm0``/``tm`` are given).
-    reflection_depth : still-water depth at those gauges (m); default the flume scene's at their middle.
-    """
-    n1, n2 = int(n1), int(n2)
+def _check_options(n1, n2, period, height, hm0, cot_alpha, rc, lead, tm, wave_lag, reflection_gauges,
+                   reflection_depth):
+    """Refuse options out of their range, each in one line naming it."""
     if not 1 <= n1 <= n2:
         raise RunAnalysisError(f"waves: need 1 <= n1 <= n2, got n1 = {n1}, n2 = {n2}")
     for label, v in (("period", period), ("height", height), ("hm0", hm0), ("cot_alpha", cot_alpha)):
@@ -476,6 +495,48 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
                                f"{len(reflection_gauges)}: {', '.join(map(str, reflection_gauges))}")
     if reflection_depth is not None and not (math.isfinite(reflection_depth) and reflection_depth > 0):
         raise RunAnalysisError(f"reflection_depth must be > 0 m, got {reflection_depth}")
+
+
+def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, height: float | None = None,
+                wave_times=None, hm0: float | None = None, cot_alpha: float | None = None,
+                rc: float | None = None, lead: float = 0.25, threshold: float | None = None,
+                n_harmonics: int = 4, g: float = G, verbose: bool = False, tm: float | None = None,
+                toe_gauge: str | None = None, wave_lag: float | None = None,
+                irregular: bool | None = None, reflection_gauges=None,
+                reflection_depth: float | None = None) -> RunAnalysis:
+    """Analyse the gauges, overtopping and wall-force probes of a run file (see the module doc).
+
+    Parameters
+    ----------
+    path : the run's HDF5 file.
+    n1, n2 : first and last wave (1-based, inclusive) of the statistics (the paper: 2 and 6).
+    period : wave period T (s); height : reference wave height H (m) of μ = Q/(H√(gH)).
+    wave_times : explicit wave boundaries (s), N + 1 increasing times for N waves, instead of
+        t_first + (j - lead) T.
+    hm0, cot_alpha, rc : EurOtop inputs: spectral height at the toe Hm0 (m, default H), cotangent
+        of the seaward slope (-), crest freeboard Rc (m).
+    lead : how far (in periods, -) the first wave starts before the first overtopping event.
+    threshold : cumulative volume (m³/m) that marks the first overtopping event (the record stays above
+        it from then on); default FIRST_EVENT_PARTICLES dx^dim.  Given, it is also the volume above
+        which a wave of an irregular sea counts as overtopping (default there dx^dim / 2).
+    n_harmonics : number of harmonics of the gauge analysis (fundamental included).
+    verbose : print the report.
+    tm : EurOtop's spectral period Tm-1,0 at the toe (s); default the toe gauge's.
+    toe_gauge : the gauge column ("eta_x9.5" or "probe/eta_x9.5") whose zero down-crossings bound the
+        waves of the irregular overtopping statistics and whose spectrum gives Hm0 and Tm-1,0;
+        default the gauge nearest to the overtopping section on its seaward side.
+    wave_lag : shift (s) of the toe gauge's down-crossings; default the quiet lag (the shift in
+        [0, mean period) that puts the boundaries where least water crosses).
+    irregular : force (True) or skip (False) the irregular-wave analysis; default: done when the run's
+        wavemaker is irregular or ``hm0``/``tm``/``reflection_gauges`` is given.
+    reflection_gauges : three gauge columns ("eta_x3.4" or "probe/eta_x3.4"), x from the names, for the
+        Mansard-Funke separation of the incident and reflected sea (Kr; the incident Hm0 and Tm-1,0 are
+        EurOtop's inputs unless ``hm0``/``tm`` are given).
+    reflection_depth : still-water depth at those gauges (m); default the flume scene's at their middle.
+    """
+    n1, n2 = int(n1), int(n2)
+    _check_options(n1, n2, period, height, hm0, cot_alpha, rc, lead, tm, wave_lag, reflection_gauges,
+                   reflection_depth)
     run = read_run(path)
     notes = []
     inputs = {}
@@ -489,21 +550,12 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
 
     # ---- gauges ----------------------------------------------------------------------------------
     gauges = []
-    records = {}  # "probe/column" -> (probe, column, t, eta) of the finite samples
-    for name, pr in sorted(run.probes.items()):
-        for k, col in enumerate(pr.columns):
-            if k == 0 or not col.startswith("eta"):
-                continue
-            t, eta = pr.t, pr.data[:, k]
-            ok = np.isfinite(eta)
-            if ok.sum() < 3:
-                notes.append(f"gauge {name}/{col}: fewer than 3 finite samples, skipped")
-                continue
-            records[f"{name}/{col}"] = (name, col, t[ok], eta[ok])
-            try:
-                gauges.append(_analyse_gauge(name, col, t[ok], eta[ok], n1, n2, T, n_harmonics, H))
-            except ValueError as exc:
-                notes.append(f"gauge {name}/{col}: {exc}")
+    records = gauge_records(run, notes)
+    for name, col, t, eta in records.values():
+        try:
+            gauges.append(_analyse_gauge(name, col, t, eta, n1, n2, T, n_harmonics, H))
+        except ValueError as exc:
+            notes.append(f"gauge {name}/{col}: {exc}")
     first_gauge = next((gg for gg in gauges if gg.waves.n_waves > 0), None)
     if T is None and first_gauge is not None:
         T, T_src = first_gauge.mean_period, f"mean zero-crossing period of {first_gauge.probe}/{first_gauge.column}"
@@ -555,7 +607,8 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
                 Hm0_r, Hm0_r_src = hs, hs_src
                 euro_T = irr_T if ts is not None else None
         ov = _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0_r, Hm0_r_src, cot,
-                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T)
+                                  cot_src, rc, swl, meta_sources, run.experiment, euro_T=euro_T, status=status,
+                                  gauges=gauges)
         overtopping.append(ov)
         if do_irregular:
             irregular_ov.append(_analyse_irregular_overtopping(
@@ -568,7 +621,68 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
     if tm is not None:
         inputs["Tm10"] = (float(tm), "option")
 
-    # ---- wall forces -----------------------------------------------------------------------------
+    # ---- wall forces, fronts, energy ---------------------------------------------------------------
+    walls = _wall_forces(run)
+    fronts, energies = _fronts_and_energies(run, dim, g)
+    if not gauges and not overtopping and not walls and not fronts and not energies:
+        notes.append("no gauge (eta* columns), overtopping, wall_force, front or energy probe in the file")
+    if run.lost:
+        notes.append(_lost_note(run, dim, overtopping))
+    result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
+                         gauges, overtopping, walls, notes, bool(do_irregular), spectra, irregular_ov, reflection,
+                         fronts, energies)
+    if verbose:
+        print(result.report())
+    return result
+
+
+def _first_threshold(threshold, dx, dim):
+    """The volume (m^3/m in 2D) that marks the first overtopping event, and how it was chosen."""
+    if threshold is not None:
+        return float(threshold), "given"
+    if not (math.isfinite(dx) and dx > 0):
+        raise RunAnalysisError("the run file has no particle spacing (attribute dx) to size the first "
+                               "overtopping event: give --threshold (m^3/m)")
+    return FIRST_EVENT_PARTICLES * dx**dim, f"{FIRST_EVENT_PARTICLES} particle volumes, {FIRST_EVENT_PARTICLES} dx^{dim}"
+
+
+def _record_end(t, status):
+    """'the record ends at t = 16 s' and, for a run that did not complete, its status."""
+    return f"the record ends at t = {t[-1]:.4g} s" + (f" (run status {status})" if status != "completed" else "")
+
+
+def _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes):
+    """(wave_times, how) of the regular statistics: the given times, or t_first + (j - lead) T over the
+    whole waves the record holds; (None, '') without a period or without overtopping.  Refuses waves
+    n1..n2 that the record does not hold whole."""
+    if wt_user is not None:
+        n_waves = wt_user.size - 1
+        if n2 > n_waves:
+            raise RunAnalysisError(f"overtopping probe {pr.name}: --wave-times give {n_waves} waves, fewer than "
+                                   f"n2 = {n2}: lower --n2 or give more times")
+        a, b = float(wt_user[n1 - 1]), float(wt_user[n2])
+        if a < t[0] or b > t[-1]:
+            raise RunAnalysisError(f"overtopping probe {pr.name}: waves {n1}..{n2} span t = {a:.4g}..{b:.4g} s, "
+                                   f"outside the record {t[0]:.4g}..{t[-1]:.4g} s: check --wave-times or --n1/--n2")
+        return wt_user, "given wave times"
+    if t_first is None or not T:
+        return None, ""
+    t0 = t_first - lead * T
+    if t0 < t[0]:
+        notes.append(f"the first wave would start at t = {t0:.4g} s, before the record: started at {t[0]:.4g} s")
+        t0 = float(t[0])
+    n_avail = int(np.floor((t[-1] - t0) / T * (1 + 1e-9)))
+    how = f"t_first + (j - {lead:g}) T, T = {T:.4g} s"
+    if n_avail < n2:
+        held = f"{n_avail} whole waves" if n_avail else "no whole wave"
+        raise RunAnalysisError(
+            f"overtopping probe {pr.name}: the record holds {held} of T = {T:.4g} s after the first overtopping "
+            f"(t = {t_first:.4g} s; {_record_end(t, status)}), fewer than n2 = {n2}: lower --n2 or run longer")
+    return t0 + T * np.arange(n_avail + 1), how
+
+
+def _wall_forces(run: RunFile) -> list[WallForceSummary]:
+    """The peak and mean normal force and the largest moment of each wall_force probe."""
     walls = []
     for name, pr in sorted(run.probes.items()):
         if pr.type != "wall_force" or pr.data.shape[0] == 0:
@@ -578,79 +692,141 @@ def analyse_run(path, n1: int = 2, n2: int = 6, period: float | None = None, hei
         i = int(np.nanargmax(fn))
         j = int(np.nanargmax(np.abs(m)))
         walls.append(WallForceSummary(name, float(fn[i]), float(pr.t[i]), float(m[j]), float(np.nanmean(fn))))
+    return walls
 
-    if not gauges and not overtopping and not walls:
-        notes.append("no gauge (eta* columns), overtopping or wall_force probe in the file")
-    if run.lost:
-        unit = "m^3/m" if dim == 2 else "m^3"
-        line = (f"{run.lost} fluid particles were removed during the run (stability.lost_particles: "
-                f"remove; the `lost` table): {run.lost_volume:.4g} {unit} of water")
-        if overtopping:
-            line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
-        notes.append(line)
-    result = RunAnalysis(str(run.path), status, float(run.attrs.get("time", float("nan"))), n1, n2, inputs,
-                         gauges, overtopping, walls, notes, bool(do_irregular), spectra, irregular_ov, reflection)
-    if verbose:
-        print(result.report())
-    return result
+
+def _lost_note(run: RunFile, dim: int, overtopping) -> str:
+    """The volume of the fluid particles removed during the run, beside the overtopped volume."""
+    unit = "m^3/m" if dim == 2 else "m^3"
+    line = (f"{run.lost} fluid particles were removed during the run (stability.lost_particles: "
+            f"remove; the `lost` table): {run.lost_volume:.4g} {unit} of water")
+    if overtopping:
+        line += f", against {overtopping[0].total_volume:.4g} {unit} overtopped at {overtopping[0].probe}"
+    return line
+
+
+def _fronts_and_energies(run: RunFile, dim: int, g: float):
+    """The front probes (against the dam-break data where the scene is a dam break) and the energy
+    probes of the run."""
+    fronts, energies = [], []
+    driven = bool(run.experiment.get("wavemakers")) or any(
+        isinstance(it, dict) and it.get("pump") for it in run.experiment.get("scene") or [])
+    for name, pr in sorted(run.probes.items()):
+        if pr.data.shape[0] == 0:
+            continue
+        if pr.type == "front" and "position" in pr.columns:
+            fronts.append(analyse_front(name, pr.t, pr.column("position"), run.experiment, g=g))
+        elif pr.type == "energy" and {"kinetic", "potential"} <= set(pr.columns):
+            e = energy_summary(name, pr.t, pr.column("kinetic"), pr.column("potential"), dim, driven)
+            if e is not None:
+                energies.append(e)
+    return fronts, energies
 
 
 def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g, Hm0, Hm0_src, cot,
-                         cot_src, rc, swl, meta_sources, experiment, euro_T=None):
+                         cot_src, rc, swl, meta_sources, experiment, euro_T=None, status="completed", gauges=()):
     t = pr.t
     v = pr.column("cumulative_volume")
     notes = []
     if t.size < 2:
         raise RunAnalysisError(f"overtopping probe {pr.name}: fewer than 2 samples in the file")
-    total = float(v[-1])
-    thr = threshold if threshold is not None else (0.5 * dx**dim if math.isfinite(dx) else 1e-12)
-    t_first = _threshold_time(t, v, thr)
-    wave_times, how = None, ""
-    if wt_user is not None:
-        wave_times, how = wt_user, "given wave times"
-    elif t_first is not None and T:
-        t0 = t_first - lead * T
-        if t0 < t[0]:
-            notes.append(f"the first wave would start at t = {t0:.4g} s, before the record: started at "
-                         f"{t[0]:.4g} s")
-            t0 = float(t[0])
-        n_avail = int(np.floor((t[-1] - t0) / T * (1 + 1e-9)))
-        if n_avail >= 1:
-            wave_times = t0 + T * np.arange(n_avail + 1)
-            how = f"t_first + (j - {lead:g}) T, T = {T:.4g} s"
-    stats = None
-    window = None
-    mu = None
-    Q = float("nan")
-    if t_first is None:
-        notes.append(f"no overtopping: the cumulative volume never exceeds {thr:.3g} m^3/m")
+    total = _zero_round_off(float(v[-1]), v)
+    thr, thr_how = _first_threshold(threshold, dx, dim)
+    t_first, excursions = _first_event(t, v, thr)
+    if excursions:
+        notes.append(f"{excursions} earlier pass(es) of the cumulative volume above {thr:.3g} m^3/m came back "
+                     f"below it (water that crossed the section and returned): not the first event")
+    wave_times, how = _regular_wave_times(pr, t, t_first, T, lead, n1, n2, wt_user, status, notes)
+    stats = window = mu = None
+    if t_first is None and wt_user is None:
+        counted = _waves_at_structure(pr, gauges, n2, t, status)
+        notes.append(f"no overtopping in the whole record (t = {t[0]:.4g}..{t[-1]:.4g} s; {counted}): the "
+                     f"cumulative volume never stays above {thr:.3g} m^3/m ({thr_how})")
         Q = 0.0
         mu = 0.0 if H else None
     elif wave_times is None:
-        notes.append("no wave period known (give --period): Q over the whole record after the first event")
+        notes.append("no wave period known (give --period): Q over the record from the first event to its end, "
+                     "not over whole waves")
         Q = mean_discharge(t, v, t_first, float(t[-1])) if t[-1] > t_first else 0.0
         window = (t_first, float(t[-1]))
     else:
-        n_waves = wave_times.size - 1
-        if n2 > n_waves:
-            raise RunAnalysisError(
-                f"overtopping probe {pr.name}: the record holds {n_waves} waves ({how}, first overtopping "
-                f"at t = {t_first:.4g} s, record ends at {t[-1]:.4g} s), fewer than n2 = {n2}: lower --n2 "
-                f"or run longer")
         window = (float(wave_times[n1 - 1]), float(wave_times[n2]))
-        if window[0] < t[0] or window[1] > t[-1]:
-            raise RunAnalysisError(f"overtopping probe {pr.name}: waves {n1}..{n2} span t = {window[0]:.4g}.."
-                                   f"{window[1]:.4g} s, outside the record {t[0]:.4g}..{t[-1]:.4g} s: "
-                                   f"check --wave-times or --n1/--n2")
-        Q = mean_discharge(t, v, *window)
+        Q = _zero_round_off(mean_discharge(t, v, *window), v / (window[1] - window[0]))
+        _resolution_note(Q * (window[1] - window[0]), dx, dim, n1, n2, notes)
         if H:
             stats = per_wave_statistics(t, v, wave_times, n1, n2, H, g=g)
             mu = stats.mu
         else:
             notes.append("no wave height known (give --height): mu, sigma not computed")
-    # EurOtop band
-    euro = {}
-    e_mean = e_design = None
+    ov = OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window, None, None,
+                             notes=notes, threshold=thr, threshold_how=thr_how,
+                             reference=_reference_of(pr, n1, n2, stats, notes))
+    _eurotop_regular(ov, pr, Hm0, Hm0_src, T, cot, cot_src, rc, swl, meta_sources, experiment, euro_T, g)
+    return ov
+
+
+def _waves_at_structure(pr, gauges, n2, t, status):
+    """How a record without overtopping is known to span waves 1..n2 at the structure: the gauge nearest
+    to the section on its seaward side (else the last gauge) recorded n2 whole waves after their arrival.
+    Refuses a record that does not show it: no overtopping then says nothing of waves 1..n2."""
+    x_sec, direction = pr.config.get("x"), float(pr.config.get("direction", 1) or 1)
+    seaward = [gg for gg in gauges if gg.x is not None and x_sec is not None and direction * (x_sec - gg.x) > 0]
+    gauge = (min(seaward, key=lambda gg: direction * (x_sec - gg.x)) if seaward else gauges[-1] if gauges
+             else None)
+    end = _record_end(t, status)
+    if gauge is None:
+        raise RunAnalysisError(f"overtopping probe {pr.name}: no overtopping before {end.replace('the record ends at ', '')}"
+                               f", and no gauge counts the waves that reached the structure: whether waves 1..{n2} "
+                               f"overtop is unknown: add a gauge in front of the structure, or run longer")
+    name = f"{gauge.probe}/{gauge.column}"
+    if gauge.waves.n_waves < n2:
+        held = f"only {gauge.waves.n_waves}" if gauge.waves.n_waves else "no"
+        fix = "resume it or run longer" if status != "completed" else "run longer (time.end)"
+        raise RunAnalysisError(f"overtopping probe {pr.name}: no overtopping before {end.replace('the record ends at ', '')}"
+                               f", but the gauge {name} in front of it recorded {held} whole wave(s), fewer than "
+                               f"n2 = {n2}: whether waves 1..{n2} overtop is unknown: {fix}")
+    return f"{gauge.waves.n_waves} whole waves at the gauge {name}"
+
+
+#: a window's overtopped volume below this many particle volumes is said to be coarsely resolved
+FEW_PARTICLES = 50
+
+
+def _resolution_note(volume, dx, dim, n1, n2, notes):
+    """A note when waves n1..n2 carried only a few particle volumes: Q then moves by 1/K of itself for
+    one particle more or less (K the number of particle volumes)."""
+    if not (math.isfinite(dx) and dx > 0) or volume <= 0:
+        return
+    k = volume / dx**dim
+    if k < FEW_PARTICLES:
+        notes.append(f"waves {n1}..{n2} carried {k:.3g} particle volumes in all: one particle more or less moves Q "
+                     f"by {100 / k:.2g} % (a finer dx resolves it)")
+
+
+def _zero_round_off(x, v):
+    """x, or 0 where it is round-off of the record v (within 1e-9 of its largest magnitude)."""
+    scale = float(np.max(np.abs(v))) if np.size(v) else 0.0
+    return 0.0 if abs(x) <= 1e-9 * scale else x
+
+
+def _reference_of(pr, n1, n2, stats, notes):
+    """The probe's ``reference`` (the published mu of the configuration) as a dict, with the ratio of
+    the run's mu to it; notes when its waves differ from n1..n2."""
+    ref = pr.config.get("reference")
+    if not isinstance(ref, dict) or not ref.get("mu"):
+        return None
+    out = dict(ref)
+    waves = ref.get("waves")
+    if waves and tuple(waves) != (n1, n2):
+        notes.append(f"the reference is over waves {waves[0]}..{waves[1]}, these statistics over waves {n1}..{n2}")
+    if stats is not None and stats.mu is not None:
+        out["ratio"] = stats.mu / float(ref["mu"])
+    return out
+
+
+def _eurotop_regular(ov, pr, Hm0, Hm0_src, T, cot, cot_src, rc, swl, meta_sources, experiment, euro_T, g):
+    """EurOtop's smooth-slope mean and design q beside a regular-wave section (indicative)."""
+    notes = ov.notes
     cot, cot_src, Rc, Rc_src = _structure_inputs(pr, cot, cot_src, rc, swl, meta_sources, experiment, notes)
     Te, Te_src = euro_T if euro_T is not None else (T, "T")
     missing = [n for n, val in (("Hm0 (--hm0 or --height)", Hm0), ("T (--period)", Te),
@@ -660,11 +836,10 @@ def _analyse_overtopping(pr, n1, n2, T, H, wt_user, lead, threshold, dx, dim, g,
     elif Rc < 0:
         notes.append(f"EurOtop band not computed: Rc = {Rc:.4g} m < 0")
     else:
-        e_mean = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="mean", g=g)
-        e_design = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="design", g=g)
-        euro = {"Hm0": (Hm0, Hm0_src), "Tm10": (Te, Te_src), "cot_alpha": (cot, cot_src), "Rc": (Rc, Rc_src)}
-    return OvertoppingAnalysis(pr.name, total, t_first, wave_times, how, stats, float(Q), mu, window,
-                               e_mean, e_design, euro, notes)
+        ov.eurotop_mean = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="mean", g=g)
+        ov.eurotop_design = eurotop_smooth_slope(Hm0, Te, cot, Rc, coefficients="design", g=g)
+        ov.eurotop_inputs = {"Hm0": (Hm0, Hm0_src), "Tm10": (Te, Te_src), "cot_alpha": (cot, cot_src),
+                             "Rc": (Rc, Rc_src)}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -771,6 +946,7 @@ def _reflection(records, names, depth, run, g) -> ReflectionAnalysis:
         return out
     out.notes.extend(str(w.message) for w in caught)
     out.kr, out.hm0_incident, out.hm0_reflected, out.band = mf.kr, mf.hm0_incident, mf.hm0_reflected, mf.band
+    out.spectra = mf
     try:
         out.incident = mf.incident
     except ValueError as exc:
@@ -900,6 +1076,49 @@ def _f(v, fmt=".4g"):
     return format(v, fmt)
 
 
+def _vol(x):
+    """A volume or discharge for the report: 0 printed as 0."""
+    return "0" if x == 0 else f"{x:.4g}"
+
+
+def _report_overtopping(r: RunAnalysis, ov: OvertoppingAnalysis) -> list[str]:
+    out = ["", f"overtopping {ov.probe}: total volume {_vol(ov.total_volume)} m^3/m"
+           + (f", first event at t = {ov.t_first:.4g} s (the volume stays above {ov.threshold:.3g} m^3/m, "
+              f"{ov.threshold_how})" if ov.t_first is not None else "")]
+    if ov.window is not None:
+        if ov.wave_times is not None:
+            out.append(f"  waves {r.n1}..{r.n2}: t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s ({ov.boundaries})")
+        else:
+            out.append(f"  t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s: the first event to the record's end")
+    out.append(f"  Q = {_vol(ov.Q)} m^3/s/m = {_vol(ov.Q * 1e3)} l/s/m")
+    if ov.stats is not None:
+        st = ov.stats
+        out.append(f"  mu = Q/(H sqrt(gH)) = {_vol(st.mu)}, sigma = {st.sigma:.4g}, sigma/mu = "
+                   + (f"{st.cv * 100:.3g} %" if math.isfinite(st.cv) else "--"))
+        out.append("  per wave V_i = [" + ", ".join(_vol(x) for x in st.volumes) + "] m^3/m, mu_i = ["
+                   + ", ".join(_vol(x) for x in st.mu_i) + "]")
+    ref = ov.reference
+    if ref is not None:
+        line = f"  reference mu = {ref['mu']:.4g}"
+        if ref.get("sigma") is not None:
+            line += f", sigma = {ref['sigma']:.4g}"
+        if ref.get("waves"):
+            line += f" (waves {ref['waves'][0]}..{ref['waves'][1]})"
+        line += f": {ref.get('source', 'the experiment')}"
+        if ref.get("ratio") is not None:
+            line += f"; mu / reference = {ref['ratio']:.3g}"
+        out.append(line)
+    if ov.eurotop_mean is not None:
+        ins = ", ".join(f"{k} = {v[0]:.4g}" for k, v in ov.eurotop_inputs.items())
+        out.append(f"  EurOtop 2018 smooth slope (indicative; irregular-wave formula): mean "
+                   f"{ov.eurotop_mean * 1e3:.4g} l/s/m, design {ov.eurotop_design * 1e3:.4g} l/s/m ({ins})")
+        if ov.Q > 0 and ov.eurotop_mean > 0:
+            out.append(f"  simulated / EurOtop mean = {ov.Q / ov.eurotop_mean:.3g}")
+    for n in ov.notes:
+        out.append(f"  note: {n}")
+    return out
+
+
 def _report(r: RunAnalysis) -> str:
     out = [f"run {r.path}: status {r.status}, t = {_f(r.time)} s; waves n1..n2 = {r.n1}..{r.n2}"]
     for key, (val, src) in r.inputs.items():
@@ -924,25 +1143,7 @@ def _report(r: RunAnalysis) -> str:
             if gg.note:
                 out.append(f"      note: {gg.note}")
     for ov in r.overtopping:
-        out.append("")
-        out.append(f"overtopping {ov.probe}: total volume {ov.total_volume:.4g} m^3/m"
-                   + (f", first event at t = {ov.t_first:.4g} s" if ov.t_first is not None else ""))
-        if ov.window is not None:
-            out.append(f"  waves {r.n1}..{r.n2}: t = {ov.window[0]:.4g}..{ov.window[1]:.4g} s ({ov.boundaries})")
-        out.append(f"  Q = {ov.Q:.4g} m^3/s/m = {ov.Q * 1e3:.4g} l/s/m")
-        if ov.stats is not None:
-            st = ov.stats
-            out.append(f"  mu = Q/(H sqrt(gH)) = {st.mu:.4g}, sigma = {st.sigma:.4g}, sigma/mu = {st.cv * 100:.3g} %")
-            out.append("  per wave V_i = [" + ", ".join(f"{x:.4g}" for x in st.volumes) + "] m^3/m, mu_i = ["
-                       + ", ".join(f"{x:.4g}" for x in st.mu_i) + "]")
-        if ov.eurotop_mean is not None:
-            ins = ", ".join(f"{k} = {v[0]:.4g}" for k, v in ov.eurotop_inputs.items())
-            out.append(f"  EurOtop 2018 smooth slope (indicative; irregular-wave formula): mean "
-                       f"{ov.eurotop_mean * 1e3:.4g} l/s/m, design {ov.eurotop_design * 1e3:.4g} l/s/m ({ins})")
-            if ov.Q > 0 and ov.eurotop_mean > 0:
-                out.append(f"  simulated / EurOtop mean = {ov.Q / ov.eurotop_mean:.3g}")
-        for n in ov.notes:
-            out.append(f"  note: {n}")
+        out.extend(_report_overtopping(r, ov))
     if r.spectra:
         out.append("")
         segs = sorted({sp.segment_duration for sp in r.spectra if sp.segment_duration})
@@ -1009,6 +1210,35 @@ def _report(r: RunAnalysis) -> str:
         for w in r.wall_forces:
             out.append(f"wall force {w.probe}: peak {w.peak_normal_force:.4g} N/m at t = {w.peak_time:.4g} s, "
                        f"mean {w.mean_normal_force:.4g} N/m, largest moment {w.peak_moment:.4g} N m/m")
+    for fr in r.fronts:
+        out.extend(_report_front(fr))
+    for e in r.energies:
+        out.append("")
+        out.append(f"energy {e.probe} ({e.unit}, t = {e.t[0]:.4g}..{e.t[-1]:.4g} s): kinetic peak {e.peak_kinetic:.4g} "
+                   f"at t = {e.peak_time:.4g} s, {e.kinetic[-1]:.4g} at the end; potential released "
+                   f"{e.released:.4g}; total at the end - at the start = {e.change:.4g}"
+                   + (" (the wavemakers' and pumps' work included)" if e.driven else
+                      f" ({e.change / e.released * 100:.3g} % of the potential released)" if e.released > 0 else ""))
+        for n in e.notes:
+            out.append(f"  note: {n}")
     for n in r.notes:
         out.append(f"note: {n}")
     return "\n".join(out)
+
+
+def _report_front(fr: FrontAnalysis) -> list[str]:
+    out = [""]
+    if fr.t.size == 0:
+        return out + [f"front {fr.probe}: no finite sample"]
+    col = fr.column
+    head = f"front {fr.probe}: x = {fr.position[0]:.4g} m at t = {fr.t[0]:.4g} s, {fr.position[-1]:.4g} m at t = {fr.t[-1]:.4g} s"
+    if col is not None:
+        head += (f"; dam break L = {col.width:.4g} m, H = {col.height:.4g} m ({col.source}): Z = (x - x_wall)/L = "
+                 f"{fr.Z[-1]:.4g} at T = t sqrt(2g/L) = {fr.T[-1]:.4g}")
+    out.append(head)
+    for c in fr.comparisons:
+        out.append(f"  against {c.label}: Z / Z_ref - 1 RMS {c.rms * 100:.3g} %, largest {c.max_abs * 100:.3g} % "
+                   f"({c.T.size} data times, T = {c.T[0]:.3g}..{c.T[-1]:.3g})")
+    for n in fr.notes:
+        out.append(f"  note: {n}")
+    return out

@@ -1,6 +1,6 @@
 """The flume's return pump at run time: overtopped water back onto the flume's free surface.
 
-A flume's ``pump:`` (``sphframe.flume.Pump``) becomes one :class:`ReturnPump` per run.  After each
+A flume's ``pump:`` (``sphframe.experiment.flume.Pump``) becomes one :class:`ReturnPump` per run.  After each
 step it finds the fluid waiting in the intake (one compiled pass); while there is pump capacity
 (``rate`` x dt of volume, carried over between steps) the lowest waiting particles are moved onto the
 outlet's free surface (one compiled pass that finds the top particle of every column of width dx

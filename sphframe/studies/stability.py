@@ -1,5 +1,5 @@
 """Stability maps: where each method fails.  A sweep of a stress scene over two (or more) axes and
-methods, each run classified by :mod:`sphframe.outcomes`, a map chart per method and the stable
+methods, each run classified by :mod:`sphframe.analysis.outcomes`, a map chart per method and the stable
 envelope: for each method and each value of the other axes, the largest value of the first axis
 whose run is acceptable (``stable`` by default; ``--accept stable,noisy`` to tolerate noise).
 

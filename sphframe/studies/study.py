@@ -1,6 +1,6 @@
 """Accuracy against cost: run one validation scene over resolutions and method choices.
 
-A study is a preset of the sweep engine (:mod:`sphframe.sweep`): the scene's experiment, a ``method``
+A study is a preset of the sweep engine (:mod:`sphframe.studies.sweep`): the scene's experiment, a ``method``
 axis (presets or overrides) and a ``dx`` axis, and the scene's error as the metric; its runs are
 cached in ``<out>/<scene>/runs`` like any sweep's, so a study run again runs only what is missing.
 
