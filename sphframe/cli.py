@@ -55,9 +55,24 @@ def _resume_command(args) -> str:
     import shlex
 
     parts = ["sphframe", "run", args.experiment] + [f"--set {shlex.quote(a)}" for a in args.set]
+    if args.method:
+        parts += ["--method", shlex.quote(args.method)]
     if args.output:
         parts += ["-o", args.output]
     return " ".join(parts + ["--resume"])
+
+
+def _load(args):
+    """The experiment of a run or validate command: the file, its method (``--method``), then ``--set``."""
+    from sphframe.experiment.presets import Method
+
+    method = []
+    if args.method:
+        try:
+            method = Method.parse(args.method).overrides
+        except ValueError as exc:
+            raise ExperimentError(str(exc)) from None
+    return load_experiment(args.experiment, [*method, *args.set])
 
 
 def cmd_run(args) -> int:
@@ -65,7 +80,7 @@ def cmd_run(args) -> int:
     from sphframe.run.output import DiskFull
     from sphframe.run.simulation import RunInterrupted, Simulation, SimulationError, output_path_of
 
-    exp = load_experiment(args.experiment, args.set)
+    exp = _load(args)
     if args.resume:
         if args.overwrite:
             raise ExperimentError("--resume continues the output file; --overwrite would replace it: give one")
@@ -73,8 +88,8 @@ def cmd_run(args) -> int:
     sim = Simulation(exp, overwrite=True if args.overwrite else None, output_path=args.output)
     s = sim.state
     print(f"{exp.name}: {s.n} particles ({s.count(0)} fluid), dx = {exp.dx} m, h = {sim.ctx.h:.4g} m, "
-          f"c0 = {sim.ctx.c0:.4g} m/s; {exp.kernel.type} / {exp.viscosity.type} / {exp.boundary.type} / "
-          f"{exp.integrator.type}; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
+          f"c0 = {sim.ctx.c0:.4g} m/s; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
+    print(f"physics: {_physics(exp)}")
     try:
         result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
                          progress_every=args.progress_every, resume=args.resume, warn=_warning_printer())
@@ -103,7 +118,7 @@ def cmd_run(args) -> int:
 
 
 def cmd_validate(args) -> int:
-    exp = load_experiment(args.experiment, args.set)
+    exp = _load(args)
     if args.build:
         from sphframe.run.simulation import Simulation
 
@@ -111,6 +126,25 @@ def cmd_validate(args) -> int:
         print(f"{args.experiment}: valid; {sim.state.n} particles ({sim.state.count(0)} fluid)")
     else:
         print(f"{args.experiment}: valid ({exp.name}, dx = {exp.dx} m)")
+    print(f"physics: {_physics(exp)}")
+    return 0
+
+
+def _physics(exp) -> str:
+    """One line: the preset and what the experiment resolved to."""
+    return (f"preset {exp.preset}: {exp.kernel.type} kernel (h_factor {exp.h_factor:g}), {exp.viscosity.type} viscosity, "
+            f"{exp.boundary.type} walls, {exp.integrator.type}, density diffusion {exp.density_diffusion:g}"
+            + "".join(f", {t.type}" for t in exp.terms))
+
+
+def cmd_presets(args) -> int:
+    from sphframe.experiment.presets import DEFAULT_PRESET
+
+    for preset in PRESETS.values():
+        mark = "  (the default)" if preset.name == DEFAULT_PRESET else ""
+        print(f"{preset.name}{mark}\n{textwrap.indent(textwrap.fill(preset.summary, 90), '    ')}")
+        print(textwrap.indent(textwrap.fill("evidence: " + preset.evidence, 90), "    "))
+        print(textwrap.indent(textwrap.fill("sets: " + "  ".join(preset.assignments), 90), "    "))
     return 0
 
 
@@ -330,6 +364,10 @@ def _cluster_options(parser):
                              "edit left the results alone)")
 
 
+METHOD_HELP = ("the physics: a preset (" + ", ".join(PRESETS) + "; `sphframe presets`), whatever the file "
+               "says, or label:path=value,... of one's own; --set lines go on top")
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
@@ -337,6 +375,8 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("experiment")
     r.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                    help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file)")
+    r.add_argument("--method", default=None, metavar="NAME[:PATH=VALUE,...]",
+                   help=METHOD_HELP)
     r.add_argument("--output", "-o", default=None, help="output HDF5 file (default from the experiment)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing output file (when this run ends)")
     r.add_argument("--resume", action="store_true",
@@ -349,10 +389,13 @@ def build_parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="validate an experiment file")
     v.add_argument("experiment")
     v.add_argument("--set", action="append", default=[], metavar="PATH=VALUE")
+    v.add_argument("--method", default=None, metavar="NAME[:PATH=VALUE,...]", help=METHOD_HELP)
     v.add_argument("--build", action="store_true", help="also build the particles and the plugins' "
                    "compiled pieces (checks geometry and plugin code; does not compile the loops)")
     v.add_argument("--debug", action="store_true", help="on an error, also print the traceback")
     v.set_defaults(func=cmd_validate)
+    pr = sub.add_parser("presets", help="the physics presets: what each sets, and its evidence")
+    pr.set_defaults(func=cmd_presets)
     pl = sub.add_parser("plugins", help="list installed plugins and their settings")
     pl.set_defaults(func=cmd_plugins)
     s = sub.add_parser("schema", help="print the JSON schema of experiment files")

@@ -4,11 +4,11 @@ import csv
 import numpy as np
 import pytest
 
-from sphframe.studies.study import Method, pareto_front, run_study
+from sphframe.studies.study import PRESETS, Method, pareto_front, run_study
 
 
 def test_method_parsing():
-    assert Method.parse("paper").overrides == []
+    assert Method.parse("paper").overrides == [*PRESETS["paper"].assignments, "preset=paper"]
     m = Method.parse("mine:kernel.type=wendland_c2, viscosity.type=artificial")
     assert m.name == "mine" and m.overrides == ["kernel.type=wendland_c2", "viscosity.type=artificial"]
     with pytest.raises(ValueError, match="unknown preset"):

@@ -37,7 +37,7 @@ SIM_SCALARS = ("time", "step_count", "dt", "evaluations", "lost", "list_builds",
                "next_probe", "next_snap", "last_snap", "next_checkpoint", "_wall_before", "_first_step_wall",
                "warnings", "_energy0", "_energy_budget")
 #: experiment fields a resume may change
-IGNORED = (("output", "path"), ("output", "overwrite"), ("checkpoint",))
+IGNORED = (("output", "path"), ("output", "overwrite"), ("checkpoint",), ("preset",))  # a preset is its resolved fields
 
 
 class ResumeError(OutputError):

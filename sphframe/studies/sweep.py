@@ -231,6 +231,7 @@ def run_key(exp, registry, with_code: bool = True) -> str:
     data = exp.model_dump(mode="json")
     data["output"] = {k: v for k, v in data["output"].items() if k not in ("path", "overwrite")}
     data.pop("checkpoint", None)  # restart files change how a run survives, not what it computes
+    data.pop("preset", None)  # a preset is the fields it resolved to, which are in the key
     without_references(data)  # nor does a probe's published value to compare with
     versions = {"sphframe": __version__, "numba": metadata.version("numba"), "numpy": metadata.version("numpy")}
     files = [Path(__file__).resolve().parents[1] / f"{m}.py" for m in _RUN_MODULES]
