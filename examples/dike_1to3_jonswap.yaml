@@ -4,7 +4,7 @@
 #   paddle --5.0 m flat (0.5 m deep)--> toe (x = 5.0 m) -- 1:3 face --> crest x = 6.65 m, 0.55 m above the
 #   floor (Rc = 0.05 m) -- 0.3 m crest -- drop into the overtopping reservoir
 #   JONSWAP Hm0 = 0.10 m, Tp = 1.6 s, gamma = 3.3 (Lp = 3.08 m at the paddle: kp h = 1.02), seed 1;
-#   AWAS at the piston absorbs the waves the dike sends back (docs/validation.md, "Wave absorption").
+#   AWAS at the piston absorbs the waves the dike sends back (docs/records/validation.md, "Wave absorption").
 #   Rc / Hm0 = 0.5, breaker parameter xi_m-1,0 = 1.9 for the target (2.1 for the measured incident
 #   Hm0 0.097 m, Tm-1,0 1.56 s); EurOtop: most waves overtop (Pov 0.89).  At this dx a crest
 #   at Rc = 0.15 m (Rc/Hm0 = 1.5) was not overtopped at all in 65 s (34 waves) where EurOtop expects
@@ -44,7 +44,7 @@ wavemakers:
     seed: 1
     ramp_periods: 2            # of tp
     awas: {enabled: true}
-# The recommended settings (docs/validation.md: waves keep their height over several wavelengths)
+# The recommended settings (docs/records/validation.md: waves keep their height over several wavelengths)
 kernel: {type: wendland_c2}
 h_factor: 1.1
 boundary: {type: dynamic}

@@ -37,7 +37,7 @@ wavemakers:
     height: 0.40               # m
     ramp_periods: 2
 # The paper's physics below.  Its quadratic kernel and repulsive walls damp waves by 25-35 % per
-# wavelength (docs/validation.md, "Propagation loss"); for waves that keep their height use
+# wavelength (docs/records/validation.md, "Propagation loss"); for waves that keep their height use
 #   --set kernel.type=wendland_c2 --set h_factor=1.1 --set boundary.type=dynamic --set density_diffusion=0.1
 kernel: {type: quadratic}
 viscosity: {type: sps}

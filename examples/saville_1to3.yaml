@@ -35,11 +35,11 @@
 # It keeps the level at 6 m within 0.09 m.  With placement in_turn the wave at the toe keeps its height
 # (configuration 3 at dx 0.1: 1.12 m against 1.13 m without the pump) and mu rises 22 %; the default
 # placement, lowest, fills the troughs over the outlet (waves 3-6 % lower).  At dx 0.1, in_turn breaks
-# the record of the gauge 0.5 m past the outlet into short waves (docs/validation.md, "the overtopped
+# the record of the gauge 0.5 m past the outlet into short waves (docs/records/validation.md, "the overtopped
 # water returned by a pump" and "the pump's outlet in turn").  At dx 0.05 with the recommended physics
 # and placement in_turn, mu / paper is 0.89 / 0.89 / 0.96 / 0.93 on configurations 1 / 2 / 3 / 4 (0.77 /
 # 0.77 / 0.85 / 0.92 without the pump): returning the water closes half to three quarters of the gap
-# on 1-3 and moves 4 by 1 % (docs/validation.md, "the paper's Table 2 side by side").
+# on 1-3 and moves 4 by 1 % (docs/records/validation.md, "the paper's Table 2 side by side").
 name: saville_1to3
 dx: 0.05                       # m (paper); --set dx=0.1 for a quick look
 sound_speed_coefficient: 16    # c0 = 16 sqrt(g 3.0) = 86.8 m/s (SPHysics beach cases; the paper's mean dt 1.3e-4 s)
@@ -62,7 +62,7 @@ wavemakers:
     amplitude: 0.624           # m (the paper's piston amplitude = half the stroke)
     ramp_periods: 2            # half-cosine ramp over 9.46 s
 # The paper's physics below.  Its quadratic kernel and repulsive walls damp waves by 25-35 % per
-# wavelength (docs/validation.md, "Propagation loss"); for waves that keep their height use
+# wavelength (docs/records/validation.md, "Propagation loss"); for waves that keep their height use
 #   --set kernel.type=wendland_c2 --set h_factor=1.1 --set boundary.type=dynamic --set density_diffusion=0.1
 kernel: {type: quadratic}
 viscosity: {type: sps}
