@@ -66,7 +66,12 @@ def cli_page() -> str:
 
 # ---------------------------------------------------------------------------------------- schema
 def _cell(text) -> str:
-    return str(text).replace("|", "\\|").replace("\n", " ").strip()
+    """Text for one Markdown table cell: on one line, pipes escaped, and < > & outside code spans
+    written as entities (a description's '<name>.h5' is not an HTML tag)."""
+    parts = str(text).replace("\n", " ").split("`")
+    for i in range(0, len(parts), 2):
+        parts[i] = parts[i].replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    return "`".join(parts).replace("|", "\\|").strip()
 
 
 def _ref_name(ref: str) -> str:
