@@ -59,7 +59,8 @@ def cli_page() -> str:
            "`sphframe COMMAND --help` prints.", "",
            "```text", parser.format_help().rstrip(), "```", ""]
     for name, help_, sub in _subparsers(parser):
-        out += [f"## `sphframe {name}`", "", (help_ or "").strip().capitalize() + ".", "",
+        help_ = (help_ or "").strip()
+        out += [f"## `sphframe {name}`", "", help_[:1].upper() + help_[1:] + ".", "",
                 "```text", sub.format_help().rstrip(), "```", ""]
     return "\n".join(out)
 
@@ -295,6 +296,7 @@ def api_page() -> str:
                         f"`{_cell(repr(target))}`.", ""]
                 continue
             path = f"{target.__module__}.{getattr(target, '__qualname__', n)}"
+            # headed by the public name (``sphframe.Simulation``), wherever the code lives
             out += [f"::: {path}", "    options:", "      show_root_heading: true",
-                    f"      heading_level: 3", ""]
+                    f'      heading: "sphframe.{n}"', f'      toc_label: "{n}"', "      heading_level: 3", ""]
     return "\n".join(out)
