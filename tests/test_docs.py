@@ -117,7 +117,8 @@ def test_a_failing_command_fails_the_test(tmp_path):
 def test_site_builds_strictly(tmp_path):
     site = tmp_path / "site"
     env = dict(os.environ, NO_MKDOCS_2_WARNING="1")
-    proc = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "--quiet", "-f",
+    # (not --quiet: it hides the warnings from the counter that --strict fails on)
+    proc = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-f",
                            str(ROOT / "mkdocs.yml"), "-d", str(site)], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-5000:] + proc.stderr[-5000:]
@@ -141,6 +142,26 @@ def test_site_builds_strictly(tmp_path):
     api = (site / "reference" / "api" / "index.html").read_text()
     for name in ("run_experiment", "Simulation", "load_experiment", "make_experiment", "get_registry"):
         assert name in api, name
+
+
+def test_a_broken_link_fails_the_build(tmp_path):
+    """The site's settings (strict, link and anchor validation) on a one-page site with a broken link and
+    a broken anchor: the build fails and names both."""
+    import yaml
+
+    config = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    for key in ("hooks", "plugins", "nav", "exclude_docs"):
+        config.pop(key, None)
+    docs = tmp_path / "docs"
+    docs.mkdir()
+    (docs / "index.md").write_text("# Home\n\n[gone](moved.md) and [here](#no-such-heading)\n")
+    config.update(docs_dir=str(docs), site_dir=str(tmp_path / "site"))
+    (tmp_path / "mkdocs.yml").write_text(yaml.safe_dump(config))
+    proc = subprocess.run([sys.executable, "-m", "mkdocs", "build", "--strict", "-f", str(tmp_path / "mkdocs.yml")],
+                          cwd=tmp_path, env=dict(os.environ, NO_MKDOCS_2_WARNING="1"), capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode != 0
+    assert "moved.md" in proc.stderr and "no-such-heading" in proc.stderr, proc.stderr[-3000:]
 
 
 # --------------------------------------------------------------------------------- the tutorial
