@@ -35,8 +35,12 @@ def test_readme_shows_a_picture_that_exists():
 def test_readme_links_name_files_that_exist():
     import re
 
-    for path in re.findall(r"`((?:docs|examples)/[\w./-]+\.(?:md|yaml|py))`", README.read_text()):
-        assert (ROOT / path).exists(), path
+    text = README.read_text()
+    links = re.findall(r"\]\(([^)#\s]+)\)", text)
+    assert len(links) >= 10
+    for path in links + re.findall(r"`((?:docs|examples)/[\w./-]+\.(?:md|yaml|py))`", text):
+        if not path.startswith("http"):
+            assert (ROOT / path).exists(), path
 
 
 def test_every_readme_command_runs_as_written(tmp_path: Path):

@@ -8,7 +8,7 @@
 - reference/api.md: the Python API (mkdocstrings directives for the public names of ``sphframe``,
   resolved to wherever their code lives, so that moving a module does not break the page).
 
-Only public import paths are used: ``sphframe``, ``sphframe.cli``, ``sphframe.config``, ``sphframe.interfaces``.
+Only public import paths are used: the names ``sphframe`` exports, ``sphframe.cli`` and ``sphframe.interfaces``.
 """
 from __future__ import annotations
 
@@ -170,12 +170,12 @@ GROUPS = [  # (top-level field(s), heading, intro)
 
 
 def schema_page() -> str:
-    from sphframe.config import schema
+    from sphframe import experiment_model  # what sphframe.config.schema() and `sphframe schema` return
 
-    s = schema()
+    s = experiment_model().model_json_schema()
     defs = s.get("$defs", {})
     out = ["# Experiment schema", "",
-           "Generated from the pydantic models of `sphframe.config` when the site is built (the JSON schema "
+           "Generated from the pydantic models of the experiment (`sphframe.experiment_model()`) when the site is built (the JSON schema "
            "that `sphframe schema` prints).  Units are in each field's description; every model refuses "
            "fields it does not know.  Values given as `--set PATH=VALUE` are validated the same way.", "",
            "## The experiment file", "", "The top-level fields.", ""]
