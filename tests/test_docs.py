@@ -106,6 +106,9 @@ def test_shell_commands_are_extracted_as_written():
         "sphframe", "run", "examples/saville_1to3.yaml", "--set", "dx=0.1"] + TEST_SIZE["saville_1to3.yaml"]
     with pytest.raises(AssertionError, match="no test size known"):
         to_test_size(["sphframe", "run", "examples/unknown.yaml"])
+    assert documented_runs("    NUMBA_NUM_THREADS=2 sphframe run a.yaml --set dx=1 \\\n        -o b.h5\n"
+                           "    sphframe run EXP [--set ...] --resume\ntext sphframe run c.yaml\n") == [
+        "a.yaml --set dx=1 -o b.h5"]
 
 
 def test_a_failing_command_fails_the_test(tmp_path):
@@ -177,6 +180,42 @@ def test_every_tutorial_command_runs(tmp_path):
     assert list((work / "examples" / "dam_break_2d_frames").glob("*.png"))
     assert list((work / "examples" / "saville_1to3_frames").glob("*velocity*.png")) or \
         len(list((work / "examples" / "saville_1to3_frames").glob("*.png"))) > 1
+
+
+# ------------------------------------------------------- every documented run is a valid experiment
+RUN_LINE = re.compile(r"^\s*(?:[A-Z_]+=\S+\s+)*sphframe run\s+(.*)$")
+
+
+def documented_runs(text: str) -> list[str]:
+    """The arguments of every ``sphframe run`` command line of a page (code blocks, indented or fenced,
+    continuation lines joined), leaving out synopses with placeholders (``EXP``, ``...``, ``[...]``)."""
+    text = re.sub(r"\s*\\\n\s*", " ", text)
+    found = []
+    for line in text.splitlines():
+        m = RUN_LINE.match(line)
+        if m and not re.search(r"\bEXP\b|\.\.\.|\[", m.group(1)):
+            found.append(m.group(1))
+    return found
+
+
+def test_every_documented_run_validates():
+    """Each `sphframe run` a page or the README shows names an experiment of the repository and --set
+    options it accepts (checked as `sphframe validate` does, without running)."""
+    from sphframe import ExperimentError, load_experiment
+
+    pages = [ROOT / "README.md"] + sorted((ROOT / "docs").rglob("*.md"))
+    checked, bad = 0, []
+    for page in pages:
+        for args in documented_runs(page.read_text()):
+            argv = shlex.split(args, comments=True)
+            exp, sets = argv[0], [argv[i + 1] for i, a in enumerate(argv) if a == "--set"]
+            try:
+                load_experiment(ROOT / exp, sets)
+            except (ExperimentError, OSError) as exc:
+                bad.append(f"{page.relative_to(ROOT)}: sphframe run {args}: {exc}")
+            checked += 1
+    assert checked >= 10
+    assert not bad, "\n".join(bad)
 
 
 # ------------------------------------------------------------------ no internal work in the text
