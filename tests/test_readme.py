@@ -3,8 +3,10 @@ as written (paths included), at test size (tests/test_docs.py's helpers: the ``s
 ``sphframe run`` gets test-size ``--set`` options appended, and the pip and pytest steps are skipped)."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # the helpers, whatever pytest's import mode
 from test_docs import ROOT, copy_examples, named_outputs, run_commands, shell_commands
 
 README = ROOT / "README.md"
