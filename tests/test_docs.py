@@ -145,6 +145,10 @@ def test_site_builds_strictly(tmp_path):
     api = (site / "reference" / "api" / "index.html").read_text()
     for name in ("run_experiment", "Simulation", "load_experiment", "make_experiment", "get_registry"):
         assert name in api, name
+    # the generated pages (help texts, docstrings, field descriptions) speak of runs and dates too
+    for page in (cli, schema, plugins, api):
+        text = re.sub(r"<[^>]+>", " ", page)
+        assert not internal_references(text), internal_references(text)[:5]
 
 
 def test_a_broken_link_fails_the_build(tmp_path):
