@@ -4,7 +4,7 @@ The sponge's rate is -k(x) v with k(x) = k_max s^p inside the zone and exactly n
 AWAS correction law is U_c = -sqrt(g/h)(eta_m - eta_t); the piston's near field (the target) satisfies
 the paddle's boundary condition; with AWAS on and no reflected wave the piston stays close to its
 uncorrected motion; a piston with AWAS absent or disabled runs bit for bit as before.
-validation/absorption.py measures the absorption itself (docs/validation.md, "Wave absorption")."""
+validation/absorption.py measures the absorption itself (docs/records/validation.md, "Wave absorption")."""
 from __future__ import annotations
 
 import math
@@ -255,7 +255,7 @@ def test_awas_without_reflection_stays_near_the_uncorrected_motion():
     rms = np.sqrt(np.mean((eta_m[late] - eta_t[late]) ** 2))
     print(f"AWAS without reflection: max |X_c| / A = {np.abs(xc).max() / amp:.3f}, rms(eta_m - eta_t) after "
           f"1.5 T / (H/2) = {rms / (HEIGHT / 2):.3f}")
-    # measured 0.53 A and 0.24 (H/2) at this coarse H/dx = 1.6 (docs/validation.md, "Wave absorption"); with
+    # measured 0.53 A and 0.24 (H/2) at this coarse H/dx = 1.6 (docs/records/validation.md, "Wave absorption"); with
     # the correction's sign flipped max |X_c| reaches 1.31 A within the run and the test fails
     assert np.abs(xc).max() < amp
     assert rms < 0.35 * HEIGHT / 2  # the gauge in front of the face sees the target wave

@@ -1,13 +1,13 @@
 """2D dam break (Koshizuka & Oka 1996 geometry): the surge front against the two experiments.
 
 Both data sets are for a column twice as high as wide, compared in T = t sqrt(2g/L), Z = x/L, with
-dynamic walls and artificial viscosity (the Pareto front of docs/performance.md's study).
+dynamic walls and artificial viscosity (the Pareto front of docs/records/performance.md's study).
 
 * At L/dx = 20 (800 fluid particles, the test-sized resolution of the acceptance check) the front
   is within 10 % of every point of both data sets: measured worst 9.0 % (K&O) and 7.0 % (Martin &
   Moyce), RMS 4.6 % / 3.7 %.
 * Refining makes the front lead the data more (worst 10.2 % at L/dx = 30, 14.1 % at 40, late in
-  the record where K&O's front is ~10 % slower than Martin & Moyce's; docs/validation.md): the
+  the record where K&O's front is ~10 % slower than Martin & Moyce's; docs/records/validation.md): the
   converged model runs ahead of these experiments, whose gates were lifted by hand and whose beds
   had friction the model does not have.  At L/dx = 40 the test holds the RMS error to 10 % and the
   worst point to 15 % (measured RMS 7.5 % / 8.3 %, worst 14.1 % / 13.3 %).
@@ -69,7 +69,7 @@ def test_front_against_martin_moyce(front):
 def test_fast_math_costs_no_accuracy_on_the_front(front, tmp_path):
     """The opt-in fast_math mode (pair loop with FMA contraction and reassociation) is not
     bit-identical to the strict default, but the front it computes stays within a tenth of a spacing
-    of the strict run's and as close to the experiment (docs/performance.md)."""
+    of the strict run's and as close to the experiment (docs/records/performance.md)."""
     T, Z, (rms_tol, max_tol), res = front
     out = tmp_path / "fast.h5"
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",

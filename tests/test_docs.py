@@ -32,6 +32,9 @@ TEST_SIZE = {
     "saville_1to3.yaml": ["--set", "dx=0.1", "--set", "time.max_steps=200"],
     "dike_1to3_jonswap.yaml": ["--set", "dx=0.04", "--set", "time.max_steps=100"],
 }
+#: the one-line refusals a command gives a test-size record, which holds no whole wave: the analysis of
+#: overtopping refuses statistics it cannot know (tests/test_run_analysis.py checks them on full records)
+TOO_SHORT = (("analyse", "run longer"),)
 #: set-up steps a test cannot repeat (the suite itself; installing into the test's environment)
 SKIPPED = (["python", "-m", "pip", "install"], ["python", "-m", "pytest"])
 
@@ -77,8 +80,10 @@ def run_commands(commands: list[str], workdir: Path, timeout: float = 600) -> li
         argv = to_test_size(argv)
         proc = subprocess.run([sys.executable, "-m", "sphframe.cli"] + argv[1:], cwd=workdir, env=env,
                               capture_output=True, text=True, timeout=timeout)
-        assert proc.returncode == 0, (f"`{command}` failed (run as {argv}), exit {proc.returncode}:\n"
-                                      f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+        refused = proc.returncode == 2 and any(argv[1] == cmd and why in proc.stderr and len(proc.stderr.strip().splitlines()) == 1
+                                               for cmd, why in TOO_SHORT)
+        assert proc.returncode == 0 or refused, (f"`{command}` failed (run as {argv}), exit {proc.returncode}:\n"
+                                                 f"{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
         assert "Traceback" not in proc.stderr, f"`{command}` printed a traceback:\n{proc.stderr[-3000:]}"
         ran.append(argv)
     return ran

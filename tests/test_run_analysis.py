@@ -429,7 +429,7 @@ def test_reference_value_beside_mu(tmp_path, capsys):
     assert "reference mu" not in analyse_run(write_run(tmp_path / "noref.h5", snapshots=False)).report()
 
 
-# the paper's Table 2 (docs/validation.md): mu, sigma of SPHysics at dx 0.05 m, waves 2-6
+# the paper's Table 2 (docs/records/validation.md): mu, sigma of SPHysics at dx 0.05 m, waves 2-6
 PAPER = {1: (61.2e-3, 12.3e-3), 2: (28.8e-3, 2.8e-3), 3: (66.2e-3, 13.2e-3), 4: (38.0e-3, 9.4e-3)}
 
 

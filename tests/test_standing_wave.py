@@ -1,5 +1,5 @@
 """A linear standing wave in a closed tank (no paddle) keeps its amplitude with the wave-propagation
-settings documented in docs/validation.md (Wendland C2 kernel, h = 1.1 sqrt(2) dx, dynamic walls,
+settings documented in docs/records/validation.md (Wendland C2 kernel, h = 1.1 sqrt(2) dx, dynamic walls,
 delta-SPH), at h/dx = 10.  The measure is the projection of the velocity field on the wave's mode,
 so it does not depend on how a gauge reads a surface only half a particle spacing high."""
 import math

@@ -277,7 +277,7 @@ def test_paddles_make_the_linear_theory_height(measured):
     surface noise from the initial wall transients.  At dx = h/20 the same paddles make 0.95-1.03
     (the opt-in test below, the acceptance check), so the deficit here is resolution.  The waves
     also lose height as they travel, by about 25 % per wavelength at h/10 and h/20 alike (see
-    docs/validation.md), which is why the gauges sit close to the paddle.  So the absolute check
+    docs/records/validation.md), which is why the gauges sit close to the paddle.  So the absolute check
     here allows 0.65-1.1, and the sharp check is the comparison between paddles: they share the flume, the wave
     and the propagation loss, so a wrong transfer function (the flap needs 1.8x the piston's stroke,
     the flexible paddle 1.4x) or a stroke/amplitude mix-up (2x) shows as a mismatch far beyond the

@@ -1,7 +1,7 @@
 # What makes the generated wave low?  The absorption flume's piston (h = 0.4 m, kh = 1.2, T = 1.2685 s,
-# L = 2.094 m, target H = 0.08 m; docs/validation.md, "Wave absorption") with a sponge over its last
+# L = 2.094 m, target H = 0.08 m; docs/records/validation.md, "Wave absorption") with a sponge over its last
 # wavelength, so that no wave comes back: the wave height at 0.2 L and 1 L over waves 2-4, per physics
-# piece and dx.  Run through the sweep engine (docs/validation.md, "Generation deficit"):
+# piece and dx.  Run through the sweep engine (docs/records/validation.md, "Generation deficit"):
 #   sphframe sweep validation/generation_sweep.yaml --grid dx=0.05,0.025 --method recommended \
 #     --method dd0:density_diffusion=0 --method artificial:viscosity.type=artificial \
 #     --method repulsive:boundary.type=repulsive \

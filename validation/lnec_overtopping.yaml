@@ -3,7 +3,7 @@
 # C2, h = 1.1 sqrt 2 dx, dynamic walls, delta-SPH 0.1, laminar + SPS).  The paper: 1.1e-3 m^3/s/m measured
 # (five tests, 0.9-1.2), 1.10e-3 its SPHysics run at dx = 0.01292 m.  That is 4.2e-3 m^3/m a wave, about
 # 25 particles of the paper's dx^2 but only 2.6 of dx = 0.04 m and 1.2 of 0.06 m: at these resolutions the
-# discharge is counted in single particles (the `q` row says how many, docs/validation.md "LNEC").
+# discharge is counted in single particles (the `q` row says how many, docs/records/validation.md "LNEC").
 #   sphframe sweep validation/lnec_overtopping.yaml --out validation/results/lnec_overtopping
 # One worker of 2 threads (the machine's 2 cores: run nothing beside it); a restart file every 5 min, so
 # the same command resumes a cut run.

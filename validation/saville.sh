@@ -3,7 +3,7 @@
 # two at a time (JOBS=1: one after the other).  Logs and run files go to validation/results/;
 # analyse with
 #   sphframe analyse validation/results/saville_cN_dx0.1.h5 --n1 2 --n2 6
-# RECOMMENDED=1 runs the wave-propagation settings of docs/validation.md instead of the paper's
+# RECOMMENDED=1 runs the wave-propagation settings of docs/records/validation.md instead of the paper's
 # (Wendland C2, h = 1.1 sqrt(2) dx, dynamic walls, delta-SPH 0.1; files end in _wdd).
 set -u
 cd "$(dirname "$0")/.."

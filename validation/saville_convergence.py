@@ -10,10 +10,10 @@ configuration of a folder whose rows have no ``config`` column; ``FOLDER:CONFIG:
 LABEL to the method (``validation/results/saville_c2_pump_in_turn:2:pump_in_turn``).  A later
 folder's row replaces an earlier one of the same configuration, method and dx, so the order of the
 folders matters and the table is rebuilt whole: a call that names fewer folders than the CSV holds
-rows of stops (exit 2) rather than drop them; name them all (the command in docs/validation.md, "the
+rows of stops (exit 2) rather than drop them; name them all (the command in docs/records/validation.md, "the
 paper's Table 2 side by side") or write elsewhere with ``--csv``.  Writes ``validation/results/saville_convergence.csv``
 (columns config, method, dx, particles, mu, sigma, wall_s, threads, then sigma_over_mu, gauge H at
-6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/validation.md: mu x 1e3, sigma x 1e3,
+6 m, H at the toe where the sweep had a toe gauge, n_lost, status, folder) and prints markdown tables for docs/records/validation.md: mu x 1e3, sigma x 1e3,
 sigma/mu per configuration and dx, with the paper's SPHysics values (Table 2, dx = 0.05 m); then, per
 configuration with three levels or more, the GCI of every consecutive triple of levels
 (``sphframe.studies.convergence.convergence_table``, the finest first).
@@ -125,7 +125,7 @@ def main():
     left_out = sorted({r.get("folder") or "?" for r in (read(a.csv) if a.csv.exists() else [])} - named)
     if left_out:  # the table is rebuilt whole: a shorter call would drop these folders' rows
         fail(f"folders: {a.csv} holds rows of {len(left_out)} folders not named here ({', '.join(left_out)}); "
-             f"name them too (the command in docs/validation.md, Table 2 side by side) or write elsewhere with --csv")
+             f"name them too (the command in docs/records/validation.md, Table 2 side by side) or write elsewhere with --csv")
     out = merged(a.folders)
     with open(a.csv, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(out[0]))

@@ -1,5 +1,5 @@
 # Saville's 1:3 seawall (the paper's case 3.1), the four configurations of its Table 1, as a sweep
-# for the convergence advisor (docs/validation.md, "Saville: convergence"):
+# for the convergence advisor (docs/records/validation.md, "Saville: convergence"):
 #
 #   sphframe converge validation/saville_convergence.yaml --dx 0.2 0.14 0.1 \
 #       --metric mu:n1=2,n2=6,period=4.73,height=1.0 --out validation/results/saville_convergence
@@ -10,7 +10,7 @@ experiment: ../examples/saville_1to3.yaml
 # waves 2-6 end by 42.6 s; a restart file every 5 min of wall time, so a killed sweep resumes its runs
 set: [time.end=45.0, output.snapshots=false, checkpoint.wall_interval=300]
 methods:
-  # the wave-propagation settings of docs/validation.md
+  # the wave-propagation settings of docs/records/validation.md
   recommended: [kernel.type=wendland_c2, h_factor=1.1, boundary.type=dynamic, density_diffusion=0.1]
 variants:
   config:   # (ds, Rc) in m; the overtopping section at the crest's seaward edge; 1 and 3 run first

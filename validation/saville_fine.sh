@@ -12,7 +12,7 @@
 #                                           # the lowest (out validation/results/saville_c1_pump_in_turn)
 # Options after CONFIG go to `sphframe sweep` (`--cached-only` writes the table of the finished runs).
 # The same command again resumes a cut run from its last checkpoint (every 5 min of wall time) and
-# skips finished ones.  Then the table and the GCI (docs/validation.md, "Saville: convergence"):
+# skips finished ones.  Then the table and the GCI (docs/records/validation.md, "Saville: convergence"):
 #   python validation/saville_convergence.py validation/results/saville_convergence ... validation/results/saville_c1_fine:1
 # Cost on 2 threads (2026-12-21): dx = 0.05 m, configuration 1, 22,839 particles, about 37 steps/s.
 set -eu

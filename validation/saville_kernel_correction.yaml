@@ -1,6 +1,6 @@
 # Saville's 1:3 seawall, configuration 1 (examples/saville_1to3.yaml), at dx = 0.1 m with the recommended
 # physics, with and without the kernel gradient correction of the pressure force (plugins/terms.py,
-# KernelCorrection), a gauge at the toe (x = 24.75 m, 0.75 m deep) added (docs/validation.md, "Saville"):
+# KernelCorrection), a gauge at the toe (x = 24.75 m, 0.75 m deep) added (docs/records/validation.md, "Saville"):
 #   sphframe sweep validation/saville_kernel_correction.yaml --out validation/results/saville_kernel_correction
 experiment: ../examples/saville_1to3.yaml
 set: [time.end=45.0, output.snapshots=false, checkpoint.wall_interval=300, "probes.0.x=[1.5, 6.0, 12.0, 18.0, 24.75]"]

@@ -1,5 +1,5 @@
 # Saville configuration 1 at dx = 0.1 m with a flat 25 m longer (27.25 m instead of 2.25 m): the cause
-# "the flume drains into the reservoir" measured on its own (docs/validation.md, "Saville: causes").
+# "the flume drains into the reservoir" measured on its own (docs/records/validation.md, "Saville: causes").
 # Overtopped water never comes back, so the mean level in front of the structure falls as the run goes
 # on; doubling the water's plan area in front of the toe (about 27 m to 52 m) halves that fall.  Every
 # gauge but the paddle's (1.5 m) and the overtopping section move 25 m with the structure, so 31.0 m

@@ -1,7 +1,7 @@
 # Saville configuration 1 at dx = 0.1 m with the recommended physics and free-slip walls
 # (boundary.viscosity_factor = 0: the dynamic wall particles exert no viscous force, laminar or SPS,
 # on the fluid; their pressure still holds it off): the cause "the walls' friction on the run-up"
-# measured on its own (docs/validation.md, "Saville: causes").  The bore runs up the 1:3 face in a
+# measured on its own (docs/records/validation.md, "Saville: causes").  The bore runs up the 1:3 face in a
 # layer a few particles thick, where no-slip-like wall particles drag it; SPHysics' repulsive walls
 # (the paper's) act only along the normal.  Compare with the recommended row of
 # validation/results/saville_kernel_correction (the same physics with the walls' friction, 46.7e-3):

@@ -1,6 +1,6 @@
 # Saville configuration 1 at dx = 0.1 m with the recommended physics and a piston stroke 8.7 % larger
 # (amplitude 0.678 m instead of 0.624 m): the cause "the wave height" measured on its own
-# (docs/validation.md, "Saville: causes").  With 0.624 m (half the linear Biesel stroke for H = 1.0 m)
+# (docs/records/validation.md, "Saville: causes").  With 0.624 m (half the linear Biesel stroke for H = 1.0 m)
 # the gauge at x = 6 m, on the foreshore 2.6 m deep, reads H = 0.92-0.93 m over waves 2-6 at every dx
 # from 0.1 to 0.05 m: the wave reaching the structure is 7-8 % below the paper's nominal 1.0 m.
 # 0.678 = 0.624 / 0.92 aims at H = 1.0 m there.  mu stays normalised by the nominal H = 1.0 m, as the

@@ -4,7 +4,7 @@
 # Scenes 4 and 5 (minutes a run) map CFL 0.2 and 0.5 only.
 # Each map is a sweep (cached, resumable: run it again to finish an interrupted map) over
 #   integrator.cfl (the enveloped axis) x sound_speed_coefficient (c0 / sqrt(g H)) x integrator.type
-# for the methods paper (the seed's physics), recommended (the wave settings of docs/validation.md)
+# for the methods paper (the seed's physics), recommended (the wave settings of docs/records/validation.md)
 # and dbc_artificial (dynamic walls with artificial viscosity).  Accepted outcomes: stable, noisy.
 set -euo pipefail
 cd "$(dirname "$0")/.."

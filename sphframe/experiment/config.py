@@ -171,7 +171,7 @@ _BASE_FIELDS: dict[str, Any] = dict(
                               "(-); 0 = off, SPHysics uses about 30")),
     fast_math=(bool, Field(False, description="compile the pair loop with fast-math (FMA contraction, "
                "reassociation): about 1.4x faster pair loop, results no longer bit-identical to the strict "
-               "float64 default (accuracy cost: docs/performance.md)")),
+               "float64 default (accuracy cost: docs/records/performance.md)")),
     neighbour_skin=(float, Field(0.1, ge=0.0, le=1.0, description="Verlet-list skin as a fraction of the "
                     "kernel support (-): pairs within support (1 + skin) are listed and the list is rebuilt "
                     "once a particle has moved skin/2 supports; 0 = rebuild at every evaluation")),

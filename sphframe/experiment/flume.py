@@ -168,7 +168,7 @@ class Pump(_Model):
     placement: Literal["lowest", "in_turn"] = Field(
         "lowest", description="where on the outlet each particle goes (-): 'lowest', the column whose "
         "top is lowest (in a wave field it fills the troughs: the Saville waves read 3-6 % lower, "
-        "docs/validation.md); 'in_turn', the columns one after another")
+        "docs/records/validation.md); 'in_turn', the columns one after another")
 
     @model_validator(mode="after")
     def _ranges(self):
