@@ -11,9 +11,9 @@
 #   2 (0.75, 1.00): --set scene.0.segments.2.to_freeboard=1.0
 #   3 (1.50, 0.50): --set scene.0.segments.1.to_depth=1.5
 #   4 (1.50, 1.00): --set scene.0.segments.1.to_depth=1.5 --set scene.0.segments.2.to_freeboard=1.0
-# and move the overtopping section (probes.1.x) to that configuration's crest start,
+# The overtopping section (`at: crest`) follows the crest: it stands at the crest's seaward edge,
 # x = 2.25 + (3 - ds) * 10 + (ds + Rc) * 3:  1: 28.5, 2: 30.0, 3: 23.25, 4: 24.75 m, e.g.
-#   sphframe run examples/saville_1to3.yaml --set scene.0.segments.1.to_depth=1.5 --set probes.1.x=23.25
+#   sphframe run examples/saville_1to3.yaml --set scene.0.segments.1.to_depth=1.5
 # and name that configuration's paper values (Table 2: mu, sigma x 1e-3 over waves 2-6, SPHysics at
 # dx 0.05 m), which `sphframe analyse` prints beside the run's mu:
 #   1: 61.2, 12.3 (the section's reference below)
@@ -80,7 +80,7 @@ integrator: {type: predictor_corrector, cfl: 0.2}
 xsph_epsilon: 0.0
 probes:
   - {type: gauge, name: gauges, x: [1.5, 6.0, 12.0, 18.0], interval: 0.02}   # m; 1.5 m: the generated wave
-  - {type: overtopping, name: overtopping, x: 28.5, interval: 0.01,        # m: crest start, configuration 1
+  - {type: overtopping, name: overtopping, at: crest, interval: 0.01,     # the crest's seaward edge (28.5 m here)
      reference: {mu: 61.2e-3, sigma: 12.3e-3, waves: [2, 6],
                  source: "Didier & Neves (2010) Table 2, configuration 1"}}
   - {type: energy, interval: 0.1}

@@ -19,6 +19,7 @@ import numpy as np
 from numba import njit
 from pydantic import Field, model_validator
 
+from sphframe.experiment.geometry import SceneGeometry
 from sphframe.experiment.reference import OvertoppingReference
 from sphframe.interfaces import Probe, ProbeConfig
 from sphframe.registry import hookimpl
@@ -95,8 +96,11 @@ def _count_crossings(pos, mass, kind, pid, side, prev_x, prev_z, counted, xc, z_
 
 class OvertoppingConfig(_ProbeConfig):
     type: Literal["overtopping"] = "overtopping"
-    x: float = Field(description="horizontal position of the counting section, e.g. the seaward edge "
-                     "of the crest (m)")
+    x: float | None = Field(None, description="horizontal position of the counting section, e.g. the "
+                            "seaward edge of the crest (m); default, with `at`, that segment's seaward edge")
+    at: str | None = Field(None, description="the label of the flume segment the section crosses, e.g. "
+                           "crest: x must lie on that segment (default x: its seaward edge), so the "
+                           "section follows the crest when the bed changes")
     y_min: float | None = Field(None, description="only crossings at or above this level count (m), "
                                 "e.g. the crest level; default: the whole section")
     direction: Literal[1, -1] = Field(1, description="landward direction along x (-): +1 if the "
@@ -109,6 +113,46 @@ class OvertoppingConfig(_ProbeConfig):
         None, description="the published overtopping of this configuration, e.g. {mu: 61.2e-3, sigma: 12.3e-3, "
         "waves: [2, 6], source: 'Didier & Neves (2010) Table 2, configuration 1'}: `sphframe analyse` prints it "
         "beside the run's mu")
+
+    @model_validator(mode="after")
+    def _where(self):
+        if self.x is None and self.at is None:
+            raise ValueError("give x (m), the section's position, or at: the label of the flume segment "
+                             "it crosses (e.g. at: crest)")
+        return self
+
+    def check_placement(self, scene):
+        """With ``at``, the section lies on that flume segment (x defaults to its seaward edge);
+        without it, a section over a flume's dry hollow below the still-water level (the reservoir
+        behind a crest, where no wave crosses it) is refused."""
+        tol = 0.5 * scene.dx
+        if self.at is not None:
+            span = scene.segment(self.at)
+            if span is None:
+                labels = ", ".join(scene.segment_labels()) or "none"
+                raise ValueError(f"at: {self.at!r} names no flume segment (labels: {labels}): give the "
+                                 f"label of the crest's segment, or x (m) without at")
+            edge = span.x_from if self.direction > 0 else span.x_to
+            if self.x is None:
+                return self.model_copy(update={"x": edge})
+            if not span.x_from - tol <= self.x <= span.x_to + tol:
+                raise ValueError(f"x = {self.x:g} m is not on segment {self.at!r} of scene.{span.scene} "
+                                 f"(x = {span.x_from:g} to {span.x_to:g} m): remove x (the section then "
+                                 f"stands at its seaward edge, x = {edge:g} m) or give an x on it")
+            return None
+        found = scene.flume_at(self.x)
+        if found is None:
+            return None
+        k, _ = found
+        top = scene.solid_top(self.x)
+        swl = scene.still_water_level
+        if top is not None and top < swl - tol and scene.depth_at(self.x) < scene.dx:
+            hint = scene.crest_hint()
+            fix = f"put it on the crest with {hint}" if hint else "move x to the crest's seaward edge"
+            raise ValueError(f"x = {self.x:g} m stands over a dry hollow of scene.{k} (flume) whose bed, at "
+                             f"y = {top:g} m, is below the still-water level {swl:g} m: the reservoir "
+                             f"behind the crest, which no wave crosses: {fix}")
+        return None
 
 
 class Overtopping(Probe):
@@ -154,6 +198,8 @@ class Overtopping(Probe):
         self._prev_z = np.zeros(n_ids)
         self._counted = np.zeros(n_ids, np.int8)
         c = self.config
+        if c.x is None:  # a config made in Python, not through an experiment: place it now
+            self.config = c = c.check_placement(SceneGeometry(sim.exp)) or c
         self._zmin = -np.inf if c.y_min is None else float(c.y_min)
         self._inv_rho0 = 1.0 / float(sim.ctx.rho0)
         _init_sides(s.pos, s.kind, s.pid, self._side, self._prev_x, self._prev_z, float(c.x),
@@ -341,6 +387,36 @@ class WallForceConfig(_ProbeConfig):
         if self.p0 == self.p1:
             raise ValueError("p0 and p1 are the same point: give the two ends of the wall segment (m)")
         return self
+
+    def check_placement(self, scene):
+        """The segment lies on a wall of the scene (every point along it within dx/2 of a wall
+        polyline: walls, tanks, a flume's bed and end walls), walked the wall's way (water on the
+        left): elsewhere the probe integrates the pressure of open water, or of none."""
+        tol = 0.5 * scene.dx
+        p0, p1 = np.asarray(self.p0, float), np.asarray(self.p1, float)
+        ends = f"[{p0[0]:g}, {p0[1]:g}]-[{p1[0]:g}, {p1[1]:g}] m"
+        if not scene.walls:
+            raise ValueError(f"the segment {ends} is not on a wall: the scene has none; remove the probe")
+        length = float(np.hypot(*(p1 - p0)))
+        n = max(2, int(math.ceil(length / tol)) + 1)
+        for s in np.linspace(0.0, 1.0, n):
+            point = p0 + s * (p1 - p0)
+            near = scene.nearest_wall(point)
+            if near.distance > tol:
+                where = ("below the bed" if scene.below_bed(point) else "behind the wall" if near.side < 0
+                         else "in the open water")
+                a, b = scene.nearest_wall(p0), scene.nearest_wall(p1)
+                raise ValueError(
+                    f"the segment {ends} is not on a wall: its point [{point[0]:.4g}, {point[1]:.4g}] m is "
+                    f"{where}, {near.distance:.3g} m from {near.wall.label}, more than dx/2 = {tol:g} m: "
+                    f"put p0 and p1 on a wall, e.g. p0: [{a.foot[0]:.4g}, {a.foot[1]:.4g}], p1: "
+                    f"[{b.foot[0]:.4g}, {b.foot[1]:.4g}] (the nearest wall points)")
+        mid = scene.nearest_wall(0.5 * (p0 + p1))
+        if float(mid.tangent @ (p1 - p0)) < 0.0:
+            raise ValueError(f"the segment {ends} runs against {mid.wall.label}: the water would be on its "
+                             f"right, where the wall is: swap p0 and p1 (the water is on the left walking "
+                             f"from p0 to p1)")
+        return None
 
 
 class WallForce(Probe):

@@ -132,6 +132,40 @@ class GaugeConfig(PluginConfig):
             raise ValueError(f"gauge positions must be distinct; got {v}")
         return v
 
+    def check_placement(self, scene):
+        """Each gauge stands in the water at rest (at least dx deep) and keeps its window R from
+        the paddles and from walls that bound the water (a tank's or flume's end wall, a vertical
+        seawall): the window is cut there."""
+        dx = scene.dx
+        R = self.window if self.window is not None else 4.0 * dx
+        r_text = f"{R:g} m" + ("" if self.window is not None else f" (4 dx)")
+        spans = scene.water_spans()
+        for x in self.x:
+            for label, xp in scene.paddles:
+                if abs(x - xp) < R:
+                    to = f">= {xp + R:g}" if x >= xp else f"<= {xp - R:g}"
+                    raise ValueError(f"the gauge at x = {x:g} m is {abs(x - xp):.3g} m from the paddle "
+                                     f"{label} at x = {xp:g} m, inside its window R = {r_text}, which the "
+                                     f"paddle cuts: move it to x {to} m")
+            depth = scene.depth_at(x)
+            if depth < dx:
+                where = ", ".join(f"{a:g} to {b:g} m" for a, b in spans) or "none"
+                top = scene.solid_top(x)
+                bed = "" if top is None else f", the bed there at y = {top:g} m against the still-water level {scene.still_water_level:g} m"
+                raise ValueError(f"the gauge at x = {x:g} m is not in the water at rest ({depth:.3g} m deep"
+                                 f"{bed}): move it into the still water (x = {where}), at least dx = {dx:g} m "
+                                 f"deep")
+            for a, b in spans:
+                if not a <= x <= b:
+                    continue
+                for end, inward, sign in ((a, 1.0, ">="), (b, -1.0, "<=")):
+                    kind = scene.span_end(end, inward)
+                    if kind is not None and kind[0] == "wall" and abs(x - end) < R:
+                        raise ValueError(f"the gauge at x = {x:g} m is {abs(x - end):.3g} m from the wall of "
+                                         f"{kind[1]} at x = {end:g} m, inside its window R = {r_text}, which "
+                                         f"the wall cuts: move it to x {sign} {end + inward * R:g} m")
+        return None
+
 
 class Gauge(Probe):
     """Free-surface elevation above the still-water level (m) at one or several x positions."""

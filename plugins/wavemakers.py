@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import abc
 import math
+import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Literal
@@ -56,7 +57,7 @@ from numba import njit
 from pydantic import Field, model_validator
 
 from sphframe.analysis import linear
-from sphframe.errors import ExperimentError
+from sphframe.errors import ExperimentError, SetupWarning
 from sphframe.interfaces import PluginConfig, Wavemaker
 from sphframe.limits import MAX_SAMPLES
 from sphframe.registry import hookimpl
@@ -201,6 +202,7 @@ class Paddle(Wavemaker):
         if ctx.dim != 2:
             raise ExperimentError("wavemakers are 2D (scenes are 2D): use dim: 2")
         d = self.design(ctx)
+        warn_breaking(self, d.height, d.period, d.depth, ctx.g, "H")
         # walking down the face from its top to the bed keeps the water (+x side) on the left
         return np.array([[d.x, d.top], [d.x, d.bed]], float)
 
@@ -208,6 +210,28 @@ class Paddle(Wavemaker):
         out = asdict(self.design(ctx))
         out["wavemaker"] = out.pop("type")
         return out
+
+
+def warn_breaking(wavemaker, height: float, period: float, depth: float, g: float, symbol: str) -> None:
+    """Warn (sphframe.errors.SetupWarning, once per wavemaker) when the wave is higher than Miche's
+    (1944) breaking limit at the paddle's depth, H_max = 0.142 L tanh(kh) (sphframe.analysis.linear):
+    such a wave breaks at the paddle, before it reaches anything it was meant to test."""
+    if getattr(wavemaker, "_breaking_checked", False) or not (height > 0 and period > 0 and depth > 0):
+        return
+    wavemaker._breaking_checked = True
+    limit = float(linear.miche_limit(period, depth, g))
+    if height <= limit:
+        return
+    c = wavemaker.config
+    given = next((n for n in ("height", "hm0", "stroke", "amplitude") if getattr(c, n, None) is not None), None)
+    scale = 0.9 * limit / height  # 90 % of the limit
+    fix = (f"set {given}: {getattr(c, given) * scale:.3g} (90 % of the limit)" if given
+           else f"lower the wave to {0.9 * limit:.3g} m (90 % of the limit)")
+    L = float(linear.wavelength(period, depth, g))
+    warnings.warn(f"wavemaker {wavemaker.type_name} at x = {c.x:g} m: {symbol} = {height:.3g} m is above the "
+                  f"breaking limit at the paddle's depth {depth:.3g} m, Miche's H_max = 0.142 L tanh(kh) = "
+                  f"{limit:.3g} m (T = {period:.3g} s, L = {L:.3g} m): the wave breaks at the paddle; {fix}",
+                  SetupWarning, stacklevel=2)
 
 
 _PaddleConfig = PaddleConfig  # old private names, kept
@@ -766,6 +790,7 @@ class _Irregular(Wavemaker):
         if ctx.dim != 2:
             raise ExperimentError("wavemakers are 2D (scenes are 2D): use dim: 2")
         d = self.design(ctx)
+        warn_breaking(self, d.hm0, d.tp, d.depth, ctx.g, "Hm0")
         return np.array([[d.x, d.top], [d.x, d.bed]], float)
 
     def summary(self, ctx):

@@ -43,6 +43,25 @@ def _warning_printer():
     return show
 
 
+def _one_line_setup_warnings():
+    """Warnings a run's plugins give while it is built (sphframe.errors.SetupWarning, e.g. a wave
+    above its breaking limit): one ``warning: ...`` line on stderr each, not Python's two."""
+    import warnings
+
+    from sphframe.errors import SetupWarning
+
+    shown = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, SetupWarning):
+            sys.stderr.write(f"warning: {message}\n")
+            sys.stderr.flush()
+        else:
+            shown(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
+
+
 def _print_warnings(rows, stream):
     """The run's early warnings in its final summary (the output's `warnings` table holds them)."""
     if rows:
@@ -512,6 +531,7 @@ def main(argv=None) -> int:
     from sphframe.analysis.render import RenderError
 
     args = build_parser().parse_args(argv)
+    _one_line_setup_warnings()
     try:
         return args.func(args)
     except (ExperimentError, OutputError, RunAnalysisError, RenderError, PlotError) as exc:

@@ -12,3 +12,8 @@ class PluginBuildError(ExperimentError):
     ``rest_polyline``, a term's builder, a probe's ``setup`` ...).  The message names the plugin,
     the distribution it comes from, what it was doing and the original message; the original
     exception is chained (``sphframe run --debug`` prints its traceback)."""
+
+
+class SetupWarning(UserWarning):
+    """A run that will go but may not be what was meant, found while it is built (e.g. a wave
+    higher than its depth can carry); ``sphframe run`` prints it as one ``warning: ...`` line."""

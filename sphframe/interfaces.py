@@ -46,6 +46,7 @@ from sphframe.limits import StrictModel
 
 if TYPE_CHECKING:  # pragma: no cover
     from sphframe.core.context import BuildContext
+    from sphframe.experiment.geometry import SceneGeometry
     from sphframe.run.simulation import Simulation
 
 
@@ -254,6 +255,16 @@ class ProbeConfig(PluginConfig):
     name: str | None = Field(None, description="name of the time series in the output (default: the type)")
     interval: float = Field(0.01, gt=0.0, description="sampling interval (s); at least 1e-6 s "
                             "and at most 1e7 samples over time.end")
+
+    def check_placement(self, scene: "SceneGeometry") -> "ProbeConfig | None":
+        """Check where the probe stands against the experiment's scene, when the experiment is
+        validated (``sphframe validate``, the start of ``sphframe run``): raise ``ValueError`` with
+        one line saying what is misplaced and the fix (the experiment prefixes ``probes.K (type
+        ...)``).  Return None, or a copy of this config with fields the scene determines (e.g.
+        ``self.model_copy(update={"x": ...})``).  ``scene`` is a
+        :class:`sphframe.experiment.geometry.SceneGeometry`: wall polylines, paddles, the water at
+        rest, the still-water level and the flumes' labelled segments.  Default: no check."""
+        return None
 
 
 class Probe(Plugin):

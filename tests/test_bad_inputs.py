@@ -63,8 +63,8 @@ RICH = {
         {"type": "pressure", "interval": 0.01, "point": [0.1, 0.05]},
         {"type": "gauge", "interval": 0.02, "x": [2.5, 3.0], "window": 0.08, "max_gap": 0.04},
         {"type": "overtopping", "interval": 0.01, "x": 4.0, "y_min": 0.5},
-        {"type": "wall_force", "interval": 0.01, "p0": [4.0, 0.0], "p1": [4.0, 0.5], "offset": 0.02,
-         "spacing": 0.02, "min_coverage": 0.2, "moment_about": [4.0, 0.0]},
+        {"type": "wall_force", "interval": 0.01, "p0": [1.5, 0.0], "p1": [1.5, 0.5], "offset": 0.02,
+         "spacing": 0.02, "min_coverage": 0.2, "moment_about": [1.5, 0.0]},  # on scene.2's vertical wall
         {"type": "monitor", "interval": 0.05},
     ],
 }
@@ -226,7 +226,7 @@ def test_boolean_for_an_integer_plugin_field(tmp_path, capsys):
 # ---- required fields --------------------------------------------------------------------------------
 REQUIRED = ["name", "dx", "scene", "time", "time.end", "scene.0.lower", "scene.1.upper", "scene.2.points",
             "scene.3.points", "scene.4.still_water_level", "scene.4.segments.0.length",
-            "wavemakers.0.period", "probes.2.lower", "probes.3.point", "probes.4.x", "probes.5.x",
+            "wavemakers.0.period", "probes.2.lower", "probes.3.point", "probes.4.x",
             "probes.6.p0"]
 
 

@@ -125,9 +125,11 @@ def test_lattice_position_under_the_window_does_not_matter(tank):
 def test_gauge_on_dry_bed_or_outside_is_an_error():
     scene = [{"type": "flume", "still_water_level": 0.3,
               "segments": [{"type": "flat", "length": 1.0}, {"type": "slope", "ratio": 2, "to_freeboard": 0.2}]}]
-    with pytest.raises(ExperimentError, match=r"x = 1.8 m has no water at rest.*place gauges"):
-        Simulation(make_experiment(name="dry", dx=0.02, scene=scene, time={"end": 0.1},
-                                   probes=[{"type": "gauge", "x": [0.5, 1.8]}]))
+    # refused when the experiment is validated (the gauge's placement check), before any particle is built
+    with pytest.raises(ExperimentError, match=r"probes.0 \(type gauge\): the gauge at x = 1.8 m is not in the "
+                                              r"water at rest .* move it into the still water \(x = 0 to 1.6 m\)"):
+        make_experiment(name="dry", dx=0.02, scene=scene, time={"end": 0.1},
+                        probes=[{"type": "gauge", "x": [0.5, 1.8]}])
     with pytest.raises(ExperimentError, match="distinct"):
         make_experiment(name="dup", dx=0.02, scene=scene, time={"end": 0.1},
                         probes=[{"type": "gauge", "x": [0.5, 0.5]}])

@@ -85,6 +85,13 @@ def wavelength(period, depth, g=G):
     return _out(2.0 * np.pi / np.asarray(wavenumber(period, depth, g)))
 
 
+def miche_limit(period, depth, g=G):
+    """Miche's (1944) breaking limit H_max = 0.142 L tanh(kh) (m) of a wave of period T (s) in depth
+    h (m), L and k from linear dispersion: 0.142 L0 in deep water, 0.89 h in shallow water."""
+    k = np.asarray(wavenumber(period, depth, g))
+    return _out(0.142 * 2.0 * np.pi / k * np.tanh(k * np.asarray(depth, float)))
+
+
 def deep_water_wavelength(period, g=G):
     """Deep-water wavelength L0 = g T² / (2π) (m) for period T (s)."""
     T = _positive("period", period)

@@ -20,6 +20,7 @@ from sphframe.errors import ExperimentError, PluginBuildError  # noqa: F401  (re
 from sphframe.limits import MAX_FILE_BYTES, MAX_LIST_ITEMS, StrictModel, check_sampling
 from sphframe.registry import Registry, autoload_hint, get_registry
 from sphframe.experiment.flume import Flume
+from sphframe.experiment.geometry import SceneGeometry
 from sphframe.experiment.primitives import (  # noqa: F401  (re-exported: the scene's models)
     FluidBlock, FluidPolygon, InitialVelocity, Point, RigidRotation, Tank, UniformVelocity, Wall, expand_scene)
 
@@ -311,6 +312,28 @@ class ExperimentBase(_Model):
             if isinstance(name, str) and (not name.strip() or "/" in name or name in (".", "..")):
                 raise ValueError(f"probes.{k}.name {name!r}: names the probe's time series in the "
                                  f"output file: give a non-empty name without '/'")
+        self._place_probes()
+
+    def _place_probes(self):
+        """Each probe config with a ``check_placement(scene)`` hook checks where it stands against
+        the scene's geometry (sphframe.experiment.geometry) and may complete itself from it."""
+        scene = None
+        for k, probe in enumerate(self.probes):
+            check = getattr(probe, "check_placement", None)
+            if not callable(check):
+                continue
+            if scene is None:
+                scene = SceneGeometry(self)
+            label = f"probes.{k} (type {getattr(probe, 'type', '?')})"
+            try:
+                placed = check(scene)
+            except ValueError as exc:
+                raise ValueError(f"{label}: {exc}") from None
+            except Exception as exc:  # a bug in a probe plugin's check: say whose
+                raise ValueError(f"{label}: its placement check failed ({type(exc).__name__}: {exc}); "
+                                 f"report it to the probe plugin's author or remove the probe") from None
+            if placed is not None:
+                self.probes[k] = placed
 
     @property
     def h(self) -> float:

@@ -243,11 +243,7 @@ class Flume(_Model):
                 known = ", ".join(repr(x) for x in labels if x) or "none"
                 raise ValueError(f"pump.intake: no segment is labelled {intake!r} (labels: {known}): "
                                  f"label the reservoir's segment or give [x_from, x_to] (m)")
-            pts, owner = self._segment_points()
-            k = labels.index(intake)
-            xs = [float(pts[i - 1][0]) for i, o in enumerate(owner) if o == k] + \
-                 [float(pts[i][0]) for i, o in enumerate(owner) if o == k]
-            intake = [min(xs), max(xs)]
+            intake = list(self.segment_span(labels.index(intake))[:2])
             if not intake[1] > intake[0]:
                 raise ValueError(f"pump.intake: segment {self.pump.intake!r} has no horizontal extent: "
                                  f"give [x_from, x_to] (m)")
@@ -424,6 +420,15 @@ class Flume(_Model):
         pts, owner = self._segment_points()
         ends = {k: (float(x), float(y)) for (x, y), k in zip(pts, owner) if k >= 0}
         return [(seg.label or seg.type, *ends[k]) for k, seg in enumerate(self.segments)]
+
+    def segment_span(self, k: int) -> tuple[float, float, float, float]:
+        """(x_from, x_to, y_low, y_high) of segment ``k`` (segments only): the x range and the
+        levels it spans (m)."""
+        pts, owner = self._segment_points()
+        idx = [i for i, o in enumerate(owner) if o == k]
+        run = pts[[idx[0] - 1] + idx]
+        return (float(run[:, 0].min()), float(run[:, 0].max()), float(run[:, 1].min()),
+                float(run[:, 1].max()))
 
     def expand(self):
         """The primitives this flume stands for: [Wall, FluidPolygon]."""

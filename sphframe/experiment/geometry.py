@@ -1,0 +1,212 @@
+"""The scene's geometry as a probe's placement check sees it, from the experiment alone (no particle
+is built): the wall polylines (walls, tanks, flumes' bed and end walls), the paddles' rest positions,
+the water at rest, the still-water level and the flumes' labelled segments.
+
+A probe config with a ``check_placement(scene)`` method (:class:`sphframe.interfaces.ProbeConfig`)
+receives a :class:`SceneGeometry` when the experiment is validated (``sphframe validate``, the start
+of ``sphframe run``); it raises ``ValueError`` with one line saying what is misplaced and the fix.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sphframe.experiment.primitives import expand_scene
+from sphframe.experiment.scene import points_in_polygon, segment_distance, wall_polylines
+
+
+@dataclass(frozen=True)
+class WallLine:
+    """One wall polyline of the scene, walked with the water on its left."""
+
+    label: str  # e.g. "scene.0 (flume)"
+    points: np.ndarray  # (n, 2) vertices (m)
+    closed: bool
+
+    def segments(self):
+        pts = self.points
+        pairs = list(zip(pts[:-1], pts[1:]))
+        return pairs + ([(pts[-1], pts[0])] if self.closed else [])
+
+
+@dataclass(frozen=True)
+class Nearest:
+    """The wall segment nearest a point: its distance (m), the side the point is on (> 0 the wet
+    side, < 0 inside the solid), the wall, the foot of the perpendicular and the unit tangent."""
+
+    distance: float
+    side: float
+    wall: WallLine
+    foot: np.ndarray
+    tangent: np.ndarray
+
+
+@dataclass(frozen=True)
+class SegmentSpan:
+    """A flume segment by its label: the flume's scene index, the segment's index and its extent."""
+
+    label: str
+    scene: int
+    index: int
+    x_from: float
+    x_to: float
+    y_low: float
+    y_high: float
+
+
+def still_water_level(exp) -> float:
+    """The experiment's still-water level (m): ``still_water_level``, or the highest fluid surface."""
+    if exp.still_water_level is not None:
+        return float(exp.still_water_level)
+    tops = []
+    for _, item in expand_scene(exp.scene):
+        if item.type == "fluid_block":
+            tops.append(item.surface if item.surface is not None else item.upper[-1])
+        elif item.type == "fluid_polygon":
+            tops.append(item.surface if item.surface is not None else max(p[-1] for p in item.points))
+    return float(max(tops))
+
+
+def _vertical_crossings(points: np.ndarray, closed: bool, x: float) -> list[float]:
+    """The heights y where the polyline crosses the vertical line through x (vertical parts at x
+    give both their ends)."""
+    pts = np.vstack([points, points[:1]]) if closed else points
+    ys = []
+    for (xa, ya), (xb, yb) in zip(pts[:-1], pts[1:]):
+        if xa == xb:
+            if xa == x:
+                ys += [float(ya), float(yb)]
+        elif min(xa, xb) <= x <= max(xa, xb):
+            ys.append(float(ya + (yb - ya) * (x - xa) / (xb - xa)))
+    return ys
+
+
+class SceneGeometry:
+    """The geometry of an experiment's scene in 2D (see the module docstring)."""
+
+    def __init__(self, exp):
+        self.dx = float(exp.dx)
+        self.still_water_level = still_water_level(exp)
+        self.walls = [WallLine(f"scene.{k} ({exp.scene[k].type})", pts, bool(closed))
+                      for k, pts, closed in wall_polylines(exp)]
+        #: (label, x) of every wavemaker with a rest position ``x``: the paddle faces (m)
+        self.paddles = [(f"wavemakers.{k} ({wm.type})", float(wm.x)) for k, wm in enumerate(exp.wavemakers)
+                        if isinstance(getattr(wm, "x", None), (int, float))]
+        self.water = []  # outlines (n, 2) of the water at rest
+        for _, item in expand_scene(exp.scene):
+            if item.type == "fluid_block":
+                (x0, y0), (x1, y1) = item.lower[:2], item.upper[:2]
+                self.water.append(np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
+            elif item.type == "fluid_polygon":
+                self.water.append(np.asarray(item.points, float)[:, :2])
+        self.flumes = [(k, item) for k, item in enumerate(exp.scene) if item.type == "flume"]
+
+    # ---- walls ---------------------------------------------------------------------------------
+    def nearest_wall(self, point) -> Nearest | None:
+        """The wall segment nearest ``point`` [x, y] (m); None in a scene without walls."""
+        px, py = np.array([float(point[0])]), np.array([float(point[1])])
+        best = None
+        for wall in self.walls:
+            for a, b in wall.segments():
+                d, side = segment_distance(px, py, a, b)
+                d, side = float(d[0]), float(side[0])
+                # at a shared vertex both segments are equally close: keep the one the point is in front of
+                if best is None or d < best.distance - 1e-12 or (abs(d - best.distance) <= 1e-12 and side > best.side):
+                    t = np.asarray(b, float) - np.asarray(a, float)
+                    length = float(np.hypot(*t))
+                    s = min(max(float((np.array([px[0], py[0]]) - a) @ t) / length**2, 0.0), 1.0)
+                    best = Nearest(d, side, wall, np.asarray(a, float) + s * t, t / length)
+        return best
+
+    def solid_top(self, x: float) -> float | None:
+        """The highest level at which a wall crosses the vertical line through x (m), e.g. the
+        bed or the crest under x; None where no wall passes under or over x."""
+        ys = [y for wall in self.walls for y in _vertical_crossings(wall.points, wall.closed, x)]
+        return max(ys) if ys else None
+
+    def below_bed(self, point) -> bool:
+        """Whether ``point`` lies below every wall that crosses the vertical line through it: under
+        the bed."""
+        ys = [y for wall in self.walls for y in _vertical_crossings(wall.points, wall.closed, float(point[0]))]
+        return bool(ys) and float(point[1]) < min(ys)
+
+    # ---- water at rest -------------------------------------------------------------------------
+    def depth_at(self, x: float) -> float:
+        """Thickness of the water at rest over x (m): the vertical extent of the fluid primitives."""
+        total = 0.0
+        for poly in self.water:
+            ys = sorted(_vertical_crossings(poly, True, x))
+            lo, hi = float(poly[:, 0].min()), float(poly[:, 0].max())
+            if not lo < x < hi or len(ys) < 2:
+                continue
+            # even-odd: the inside stretches of the vertical line
+            ys = np.unique(np.round(ys, 12))
+            mids = 0.5 * (ys[:-1] + ys[1:])
+            inside = points_in_polygon(np.full(mids.shape, x), mids, poly)
+            total += float(np.sum(np.diff(ys)[inside]))
+        return total
+
+    def water_spans(self) -> list[tuple[float, float]]:
+        """The x ranges (m) the water at rest covers, overlapping ones merged, seaward first."""
+        spans = sorted((float(p[:, 0].min()), float(p[:, 0].max())) for p in self.water)
+        out: list[list[float]] = []
+        for a, b in spans:
+            if out and a <= out[-1][1]:
+                out[-1][1] = max(out[-1][1], b)
+            else:
+                out.append([a, b])
+        return [(a, b) for a, b in out]
+
+    def span_end(self, x_end: float, inward: float) -> tuple[str, str] | None:
+        """What bounds the water at rest at x_end (``inward``: +1 the water lies at larger x, -1 at
+        smaller): ("paddle", label) where a paddle stands, ("wall", label) where a wall stands in
+        the water, None at a shoreline or a free face."""
+        for label, xp in self.paddles:
+            if abs(xp - x_end) <= 0.5 * self.dx:
+                return "paddle", label
+        probe = x_end + inward * 0.25 * self.dx
+        depth = self.depth_at(probe)
+        if depth < self.dx:  # the water thins out: a shoreline
+            return None
+        top = self.still_water_level
+        near = self.nearest_wall([x_end, top - 0.5 * depth])
+        if near is not None and near.distance <= 0.5 * self.dx:
+            return "wall", near.wall.label
+        return None
+
+    # ---- flumes --------------------------------------------------------------------------------
+    def segment(self, label: str) -> SegmentSpan | None:
+        """The flume segment labelled ``label`` (the first, in scene order); None if none is."""
+        for k, flume in self.flumes:
+            for i, seg in enumerate(flume.segments or []):
+                if seg.label == label:
+                    return SegmentSpan(label, k, i, *flume.segment_span(i))
+        return None
+
+    def segment_labels(self) -> list[str]:
+        return [seg.label for _, flume in self.flumes for seg in (flume.segments or []) if seg.label]
+
+    def flume_at(self, x: float):
+        """(scene index, flume) whose bed spans x, or None."""
+        for k, flume in self.flumes:
+            prof = flume.profile
+            if prof[:, 0].min() <= x <= prof[:, 0].max():
+                return k, flume
+        return None
+
+    def crest_hint(self) -> str:
+        """Where an overtopping section belongs in this scene's flumes: the first labelled segment
+        wholly at or above the still-water level, as 'at: LABEL (x = ... m)'; '' if none."""
+        for _, flume in self.flumes:
+            for i, seg in enumerate(flume.segments or []):
+                x0, x1, ylo, _ = flume.segment_span(i)
+                if seg.label and ylo >= self.still_water_level and x1 > x0:
+                    return f"at: {seg.label} (its seaward edge is x = {x0:g} m)"
+        return ""
+
+
+def fmt(v: float) -> str:
+    """A length for a message (m): 4 significant digits, no trailing zeros."""
+    return f"{v:.4g}" if math.isfinite(v) else str(v)
