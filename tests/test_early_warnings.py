@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import ROOT  # noqa: F401  (conftest pins one numba thread)
-from sphframe.experiment.config import make_experiment
+from sphframe.experiment.config import load_experiment, make_experiment
 from sphframe.analysis.outcomes import classify
+from sphframe.run.monitor import Settings, advice
 from sphframe.run.simulation import Simulation, SimulationError
 
 DAM_BREAK = str(ROOT / "examples" / "dam_break_2d.yaml")
@@ -36,7 +37,7 @@ def test_a_run_pushed_past_its_envelope_warns_before_it_blows_up(tmp_path, capsy
     err = capsys.readouterr().err
     printed = err.index("warning: max |rho/rho0 - 1| = ")
     assert printed < err.index("run stopped: ")
-    assert "lower integrator.cfl" in err.splitlines()[err[:printed].count("\n")]
+    assert "set integrator.cfl: 0.2 (today 1; " in err.splitlines()[err[:printed].count("\n")]
     c = classify(out)
     assert c.outcome == "blew_up" and "outside the band" in c.events["blew_up"][1]
     times = {q: t for q, t, _ in c.warnings}
@@ -47,8 +48,6 @@ def test_a_run_pushed_past_its_envelope_warns_before_it_blows_up(tmp_path, capsy
 
 
 def test_warnings_as_errors_stops_the_run_with_the_warning(tmp_path):
-    from sphframe.experiment.config import load_experiment
-
     exp = load_experiment(DAM_BREAK, [a for a in PUSHED if a != "--set"] + [
         "stability.warnings_as_errors=true", f"output.path={tmp_path / 'w.h5'}"])
     with pytest.raises(SimulationError, match=r"early warning \(stability.warnings_as_errors\): warning: "):
@@ -132,3 +131,35 @@ def test_the_monitor_matches_a_brute_force_computation(boundary):
         + 0.5 * np.sum(s.mass[fluid] * np.sum(s.vel[:, fluid] ** 2, axis=0))
     assert sim.monitor.budget(s) == pytest.approx(budget, rel=1e-12)
     assert math.isfinite(r.energy)
+
+
+# ---- the early warnings' advice ---------------------------------------------------------------------
+def test_the_advice_never_says_what_the_run_already_does_and_quotes_a_value():
+    dam = load_experiment(ROOT / "examples" / "dam_break_2d.yaml")  # CFL 0.2, repulsive walls, SPS
+    dike = load_experiment(ROOT / "examples" / "dike_1to3_jonswap.yaml")  # CFL 0.3, dynamic walls
+    assert "set boundary.coefficient: 0.8 (2x today's 0.4" in advice("wall", "line", dam)
+    for q in ("density", "energy"):
+        assert "integrator.cfl: 0.2" not in advice(q, "line", dam)  # it is 0.2 already
+        assert advice(q, "particle", dike).startswith("set integrator.cfl: 0.2 (today 0.3")
+    assert "boundary.type: dynamic" not in advice("pair", "particle", dike)
+    assert advice("pair", "particle", dike).startswith("set viscosity.type: artificial")
+    calm = Settings(cfl=0.2, fluid_like=True, boundary="dynamic", viscosity="artificial", density_diffusion=0.1)
+    assert advice("energy", "particle", calm).startswith("set integrator.cfl: 0.1 (half today's 0.2)")
+    assert advice("pair", "particle", calm).startswith("add the term tensile_correction with eps_neg: 0.4")
+    tc = Settings(**{**calm.__dict__, "tensile_eps_neg": 0.4})
+    assert advice("pair", "particle", tc).startswith("set the tensile_correction term's eps_neg: 0.8")
+
+
+def test_the_default_levels_pass_the_example_dam_break_and_catch_the_blow_up():
+    """The example dam break (L/dx = 40, CFL 0.2, read every step, 2026-12-24) reached max |rho/rho0 - 1|
+    = 0.0755 at its impact on the far wall and a closest pair of 1.0e-4 dx, and completed; the CFL 1.0
+    blow-up at L/dx = 10 passed 0.08 at 0.0395 s, 0.012 s before it left the band (docs/stability.md)."""
+    from sphframe.experiment.config import Stability
+    from sphframe.run.monitor import Reading, crossed_levels
+
+    st = Stability()
+    impact = Reading(density=0.0755, density_at=0, pair=1.0e-4, pair_at=0, wall=0, wall_at=0, wall_min=0.5,
+                     energy=0.0, energy_at=0)
+    assert crossed_levels(impact, st, 0.023, "line") == []
+    blow_up = Reading(**{**impact.__dict__, "density": 0.0818})
+    assert [q for q, *_ in crossed_levels(blow_up, st, 0.328, "line")] == ["density", "energy"]

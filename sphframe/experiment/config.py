@@ -70,10 +70,14 @@ class Stability(_Model):
     monitor_every: int = Field(10, ge=0, description="evaluate the early-warning monitor every this "
                                "many steps (-); 0 = off.  Each quantity past its level prints one "
                                "warning line, once, and is kept in the output's `warnings` table")
-    warn_density: float = Field(0.05, gt=0.0, description="warn when max |rho/rho0 - 1| over the fluid "
-                                "exceeds this (-)")
-    warn_pair_distance: float = Field(0.5, ge=0.0, description="warn when two fluid particles come "
-                                      "closer than this many dx (dx; the classifier's clump level); 0 = never")
+    warn_density: float = Field(0.08, gt=0.0, description="warn when max |rho/rho0 - 1| over the fluid "
+                                "exceeds this (-); impacts in completed runs reach about 1.5 / "
+                                "sound_speed_coefficient (0.076 in the dam break at 20, 0.092 on Saville's "
+                                "seawall at 16): raise it at a lower coefficient (docs/stability.md)")
+    warn_pair_distance: float = Field(0.0, ge=0.0, description="warn when two fluid particles come "
+                                      "closer than this many dx (dx; 0.5 is the classifier's clump level); "
+                                      "default 0 = never: every run of the stability maps, stable ones and "
+                                      "still water included, came closer than 0.5 dx (docs/stability.md)")
     warn_wall_distance: float = Field(0.1, ge=0.0, description="a fluid particle closer than this many "
                                       "dx to a wall counts as near it (dx): to the wall line for "
                                       "repulsive walls, to the nearest wall particle for fluid-like "

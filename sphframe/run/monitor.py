@@ -172,24 +172,114 @@ class Monitor:
         return float(np.sum(m * g * (height - height.min())) + 0.5 * np.sum(m * np.sum(state.vel[:, f] ** 2, axis=0)))
 
 
-#: what to change, per quantity, from the measurements in docs/stability.md ("Early warnings")
-ADVICE = {
-    "density": "lower integrator.cfl (the dam break at CFL 1.0 left the density band; at CFL 0.2 it stayed "
-               "below 0.033 over 0.4 s)",
-    "pair": "boundary.type=dynamic with viscosity.type=artificial clumped less in the dam break (closest "
-            "0.30-0.38 dx against 0.11-0.23 dx); the term tensile_correction (eps_neg 0.4) took the rotating "
-            "patch from clumped to stable (closest 0.515 dx)",
-    "wall line": "raise boundary.coefficient (with a 10 times weaker repulsive wall the dam break's fluid came "
-                 "within 0.1 dx of the bed by 0.11 s; the default kept it 0.29 dx away over 0.4 s)",
-    "wall particle": "no remedy measured for fluid-like walls yet (docs/stability.md)",
-    "energy": "lower integrator.cfl (the dam break at CFL 1.0 gained 20 % of its budget 0.018 s before it "
-              "blew up; at CFL 0.2 it gained at most 8 %)",
-}
+@dataclass(frozen=True)
+class Settings:
+    """The few settings of a run that the advice depends on (:meth:`of` an experiment)."""
+
+    cfl: float | None = None  # integrator.cfl, where the integrator has one
+    fluid_like: bool = False  # walls that behave as fluid (dynamic)
+    boundary: str = ""  # boundary.type
+    coefficient: float | None = None  # boundary.coefficient in effect (repulsive walls)
+    viscosity: str = ""  # viscosity.type
+    density_diffusion: float = 0.0  # delta of the density-diffusion term (0: none)
+    tensile_eps_neg: float | None = None  # eps_neg of the tensile_correction term (None: none)
+
+    @classmethod
+    def of(cls, exp, fluid_like: bool | None = None) -> "Settings":
+        b = exp.boundary
+        coefficient = getattr(b, "coefficient", None)
+        if coefficient is None and getattr(b, "form", None) is not None:  # the repulsive plugin's defaults
+            coefficient = 0.01 if b.form == "sphysics" else 0.4
+        delta, eps = float(exp.density_diffusion or 0.0), None
+        for term in exp.terms:
+            kind = term.get("type") if isinstance(term, dict) else getattr(term, "type", None)
+            get = term.get if isinstance(term, dict) else (lambda k, d=None, t=term: getattr(t, k, d))
+            if kind == "density_diffusion":
+                delta = float(get("delta", 0.1) or 0.0)
+            elif kind == "tensile_correction":
+                eps = float(get("eps_neg", 0.2))
+        cfl = getattr(exp.integrator, "cfl", None)
+        return cls(cfl=float(cfl) if isinstance(cfl, (int, float)) else None,
+                   fluid_like=bool(fluid_like if fluid_like is not None else b.type == "dynamic"),
+                   boundary=b.type, coefficient=coefficient, viscosity=exp.viscosity.type,
+                   density_diffusion=delta, tensile_eps_neg=eps)
 
 
-def advice(quantity: str, wall_kind: str) -> str:
-    """What the evidence says to change for ``quantity`` (``wall_kind``: 'line' or 'particle')."""
-    return ADVICE[f"wall {wall_kind}" if quantity == "wall" else quantity]
+#: the CFL at and below which the dam break's density and energy stayed below their levels
+#: (docs/stability.md, "How the levels were chosen")
+MEASURED_CFL = 0.2
+
+
+def _lower_cfl(s: Settings, measured: str) -> str:
+    if s.cfl is None:
+        return "halve the integrator's time step"
+    if s.cfl > MEASURED_CFL:
+        return f"set integrator.cfl: {MEASURED_CFL:g} (today {s.cfl:g}" + (f"; {measured})" if measured else ")")
+    return f"set integrator.cfl: {s.cfl / 2:g} (half today's {s.cfl:g})"
+
+
+def _density(s: Settings) -> str:
+    if s.cfl is not None and s.cfl > MEASURED_CFL:
+        return _lower_cfl(s, "the dam break at CFL 1.0 left the density band, at CFL 0.2 it stayed below "
+                             "0.033 over 0.4 s")
+    if not s.density_diffusion:
+        return ("set density_diffusion: 0.1 (delta-SPH: in the rotating patch with artificial viscosity and "
+                "the tensile correction it cut the density noise from 7.1e-3 to 3.8e-4)")
+    return _lower_cfl(s, "")
+
+
+def _energy(s: Settings) -> str:
+    if s.cfl is not None and s.cfl > MEASURED_CFL:
+        return _lower_cfl(s, "the dam break at CFL 1.0 gained 20 % of its budget 0.018 s before it blew up, "
+                             "at CFL 0.2 at most 8 %")
+    if not s.fluid_like:
+        return ("set boundary.type: dynamic (the dam break at CFL 0.2-0.5 gained at most 0.6 % of its budget "
+                "with dynamic walls, 8 % with repulsive ones: their force does work on the fluid)")
+    return _lower_cfl(s, "")
+
+
+def _pair(s: Settings) -> str:
+    if s.viscosity != "artificial":
+        change = "set viscosity.type: artificial" if s.fluid_like else \
+            "set boundary.type: dynamic and viscosity.type: artificial"
+        return (f"{change} (dynamic walls with artificial viscosity kept the dam break's closest pairs at "
+                f"0.30-0.38 dx, the paper's physics at 0.11-0.23 dx)")
+    if not s.density_diffusion:
+        return "set density_diffusion: 0.1 (the tensile correction needs delta-SPH with artificial viscosity)"
+    if s.tensile_eps_neg is None:
+        return ("add the term tensile_correction with eps_neg: 0.4, e.g. --set 'terms+=[{type: "
+                "tensile_correction, eps_neg: 0.4}]' (with artificial viscosity and delta-SPH it took the "
+                "rotating patch from clumped to stable, closest pair 0.515 dx)")
+    return (f"set the tensile_correction term's eps_neg: {min(2.0 * s.tensile_eps_neg, 1.0):g} (twice "
+            f"today's {s.tensile_eps_neg:g}; 0.4 took the rotating patch from clumped to stable)")
+
+
+def _wall_line(s: Settings) -> str:
+    if s.coefficient is not None:
+        return (f"set boundary.coefficient: {2.0 * s.coefficient:g} (2x today's {s.coefficient:g}: a 10 times "
+                f"weaker repulsive wall let the dam break's fluid within 0.1 dx of the bed by 0.11 s, the "
+                f"default kept it 0.29 dx away over 0.4 s)")
+    return ("set boundary.type: dynamic (dynamic walls kept the dam break's fluid 0.88 dx or more from "
+            "their particles)")
+
+
+def _wall_particle(s: Settings) -> str:
+    return _lower_cfl(s, "") + " (no remedy has been measured for fluid-like walls yet: docs/stability.md)"
+
+
+_ADVICE = {"density": _density, "energy": _energy, "pair": _pair, "wall line": _wall_line,
+           "wall particle": _wall_particle}
+
+
+def advice(quantity: str, wall_kind: str, settings: Settings | None = None) -> str:
+    """One action to take for ``quantity`` (``wall_kind``: 'line' or 'particle'), with the value to
+    try, chosen from what docs/stability.md measured and what the run (``settings``, a
+    :class:`Settings`; an experiment is read with :meth:`Settings.of`) does not already do."""
+    if settings is None:
+        settings = Settings(fluid_like=wall_kind == "particle")
+    elif not isinstance(settings, Settings):
+        settings = Settings.of(settings, fluid_like=wall_kind == "particle")
+    return _ADVICE[f"wall {wall_kind}" if quantity == "wall" else quantity](settings)
 
 
 def crossed_levels(reading: Reading, st, growth: float, wall_kind: str) -> list[tuple]:

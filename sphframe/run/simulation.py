@@ -592,7 +592,7 @@ class Simulation:
             xyz = [float(v) for v in s.pos[:, i]] + [0.0] * (3 - s.dim) if i >= 0 else [math.nan] * 3
             where = " ".join(f"{c}={v:.4g}" for c, v in zip("xyz", xyz[:s.dim]))
             line = (f"warning: {what} at {where} m, t={self.time:.4g} s (step {self.step_count}): "
-                    f"{advice(quantity, wall_kind)}")
+                    f"{advice(quantity, wall_kind, self.exp)}")
             self.warnings.append((self.time, self.step_count, quantity, float(value), *xyz, line))
             if st.warnings_as_errors:
                 self.fail(f"early warning (stability.warnings_as_errors): {line}")
