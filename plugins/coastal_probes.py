@@ -399,18 +399,19 @@ class WallForceConfig(_ProbeConfig):
             raise ValueError(f"the segment {ends} is not on a wall: the scene has none; remove the probe")
         length = float(np.hypot(*(p1 - p0)))
         n = max(2, int(math.ceil(length / tol)) + 1)
-        for s in np.linspace(0.0, 1.0, n):
-            point = p0 + s * (p1 - p0)
+        points = p0 + np.linspace(0.0, 1.0, n)[:, None] * (p1 - p0)
+        far = np.flatnonzero(scene.wall_distance(points) > tol)
+        if far.size:
+            point = points[far[0]]
             near = scene.nearest_wall(point)
-            if near.distance > tol:
-                where = ("below the bed" if scene.below_bed(point) else "behind the wall" if near.side < 0
-                         else "in the open water")
-                a, b = scene.nearest_wall(p0), scene.nearest_wall(p1)
-                raise ValueError(
-                    f"the segment {ends} is not on a wall: its point [{point[0]:.4g}, {point[1]:.4g}] m is "
-                    f"{where}, {near.distance:.3g} m from {near.wall.label}, more than dx/2 = {tol:g} m: "
-                    f"put p0 and p1 on a wall, e.g. p0: [{a.foot[0]:.4g}, {a.foot[1]:.4g}], p1: "
-                    f"[{b.foot[0]:.4g}, {b.foot[1]:.4g}] (the nearest wall points)")
+            where = ("below the bed" if scene.below_bed(point) else "behind the wall" if near.side < 0
+                     else "in the open water")
+            a, b = scene.nearest_wall(p0), scene.nearest_wall(p1)
+            raise ValueError(
+                f"the segment {ends} is not on a wall: its point [{point[0]:.4g}, {point[1]:.4g}] m is "
+                f"{where}, {near.distance:.3g} m from {near.wall.label}, more than dx/2 = {tol:g} m: "
+                f"put p0 and p1 on a wall, e.g. p0: [{a.foot[0]:.4g}, {a.foot[1]:.4g}], p1: "
+                f"[{b.foot[0]:.4g}, {b.foot[1]:.4g}] (the nearest wall points)")
         mid = scene.nearest_wall(0.5 * (p0 + p1))
         if float(mid.tangent @ (p1 - p0)) < 0.0:
             raise ValueError(f"the segment {ends} runs against {mid.wall.label}: the water would be on its "

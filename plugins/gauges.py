@@ -138,7 +138,7 @@ class GaugeConfig(PluginConfig):
         seawall): the window is cut there."""
         dx = scene.dx
         R = self.window if self.window is not None else 4.0 * dx
-        r_text = f"{R:g} m" + ("" if self.window is not None else f" (4 dx)")
+        r_text = f"{R:g} m" + ("" if self.window is not None else " (4 dx)")
         spans = scene.water_spans()
         for x in self.x:
             for label, xp in scene.paddles:

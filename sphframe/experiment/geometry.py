@@ -8,13 +8,12 @@ of ``sphframe run``); it raises ``ValueError`` with one line saying what is misp
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from sphframe.experiment.primitives import expand_scene
-from sphframe.experiment.scene import points_in_polygon, segment_distance, wall_polylines
+from sphframe.experiment.scene import points_in_polygon, wall_polylines
 
 
 @dataclass(frozen=True)
@@ -72,15 +71,25 @@ def still_water_level(exp) -> float:
 def _vertical_crossings(points: np.ndarray, closed: bool, x: float) -> list[float]:
     """The heights y where the polyline crosses the vertical line through x (vertical parts at x
     give both their ends)."""
-    pts = np.vstack([points, points[:1]]) if closed else points
-    ys = []
-    for (xa, ya), (xb, yb) in zip(pts[:-1], pts[1:]):
-        if xa == xb:
-            if xa == x:
-                ys += [float(ya), float(yb)]
-        elif min(xa, xb) <= x <= max(xa, xb):
-            ys.append(float(ya + (yb - ya) * (x - xa) / (xb - xa)))
-    return ys
+    pts = np.vstack([points, points[:1]]) if closed else np.asarray(points, float)
+    (xa, ya), (xb, yb) = pts[:-1].T, pts[1:].T
+    vertical = xa == xb
+    at = vertical & (xa == x)
+    span = ~vertical & (np.minimum(xa, xb) <= x) & (x <= np.maximum(xa, xb))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y = ya[span] + (yb[span] - ya[span]) * (x - xa[span]) / (xb[span] - xa[span])
+    return [float(v) for v in np.concatenate([ya[at], yb[at], y])]
+
+
+def _to_segments(px, py, a, b):
+    """Distances (n, m) of points (n,) to segments a-b (m, 2) and the side of each (> 0: left)."""
+    t = b - a
+    L2 = np.maximum(np.sum(t * t, axis=1), 1e-300)
+    rx, ry = px[:, None] - a[:, 0], py[:, None] - a[:, 1]
+    s = np.clip((rx * t[:, 0] + ry * t[:, 1]) / L2, 0.0, 1.0)
+    dist = np.hypot(rx - s * t[:, 0], ry - s * t[:, 1])
+    side = t[:, 0] * ry - t[:, 1] * rx
+    return dist, side, s
 
 
 class SceneGeometry:
@@ -102,23 +111,38 @@ class SceneGeometry:
             elif item.type == "fluid_polygon":
                 self.water.append(np.asarray(item.points, float)[:, :2])
         self.flumes = [(k, item) for k, item in enumerate(exp.scene) if item.type == "flume"]
+        segs = [(a, b, w) for w, wall in enumerate(self.walls) for a, b in wall.segments()]
+        self._a = np.array([a for a, _, _ in segs], float).reshape(-1, 2)
+        self._b = np.array([b for _, b, _ in segs], float).reshape(-1, 2)
+        self._owner = np.array([w for _, _, w in segs], int)
 
     # ---- walls ---------------------------------------------------------------------------------
+    def _nearest(self, px, py):
+        """Per point: (distance, side, index of the nearest wall segment, position along it 0..1);
+        at a shared vertex the segment the point is in front of wins."""
+        dist, side, s = _to_segments(px, py, self._a, self._b)
+        best = dist.min(axis=1)
+        j = np.argmax(np.where(dist <= best[:, None] + 1e-12, side, -np.inf), axis=1)
+        rows = np.arange(px.size)
+        return best, side[rows, j], j, s[rows, j]
+
     def nearest_wall(self, point) -> Nearest | None:
         """The wall segment nearest ``point`` [x, y] (m); None in a scene without walls."""
-        px, py = np.array([float(point[0])]), np.array([float(point[1])])
-        best = None
-        for wall in self.walls:
-            for a, b in wall.segments():
-                d, side = segment_distance(px, py, a, b)
-                d, side = float(d[0]), float(side[0])
-                # at a shared vertex both segments are equally close: keep the one the point is in front of
-                if best is None or d < best.distance - 1e-12 or (abs(d - best.distance) <= 1e-12 and side > best.side):
-                    t = np.asarray(b, float) - np.asarray(a, float)
-                    length = float(np.hypot(*t))
-                    s = min(max(float((np.array([px[0], py[0]]) - a) @ t) / length**2, 0.0), 1.0)
-                    best = Nearest(d, side, wall, np.asarray(a, float) + s * t, t / length)
-        return best
+        if not len(self._a):
+            return None
+        d, side, j, s = (v[0] for v in self._nearest(np.array([float(point[0])]), np.array([float(point[1])])))
+        a, b = self._a[j], self._b[j]
+        t = b - a
+        return Nearest(float(d), float(side), self.walls[self._owner[j]], a + float(s) * t, t / np.hypot(*t))
+
+    def wall_distance(self, points) -> np.ndarray:
+        """Distance (m) of each of ``points`` (n, 2) to the nearest wall (inf without walls)."""
+        pts = np.asarray(points, float).reshape(-1, 2)
+        if not len(self._a):
+            return np.full(len(pts), np.inf)
+        chunk = max(1, 2_000_000 // len(self._a))
+        return np.concatenate([self._nearest(pts[i:i + chunk, 0], pts[i:i + chunk, 1])[0]
+                               for i in range(0, len(pts), chunk)]) if len(pts) else np.zeros(0)
 
     def solid_top(self, x: float) -> float | None:
         """The highest level at which a wall crosses the vertical line through x (m), e.g. the
@@ -206,7 +230,3 @@ class SceneGeometry:
                     return f"at: {seg.label} (its seaward edge is x = {x0:g} m)"
         return ""
 
-
-def fmt(v: float) -> str:
-    """A length for a message (m): 4 significant digits, no trailing zeros."""
-    return f"{v:.4g}" if math.isfinite(v) else str(v)
