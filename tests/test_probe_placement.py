@@ -171,3 +171,15 @@ def test_the_cli_prints_a_setup_warning_as_one_line(capsys):
         _one_line_setup_warnings()
         warnings.warn("a wave above its breaking limit", SetupWarning)
     assert capsys.readouterr().err == "warning: a wave above its breaking limit\n"
+
+
+def test_a_section_placed_by_its_segment_is_the_same_run_as_one_given_its_x():
+    from sphframe.registry import get_registry
+    from sphframe.studies.sweep import run_key
+
+    registry = get_registry()
+    by_label = load_experiment(SAVILLE)  # at: crest
+    by_x = load_experiment(SAVILLE, ["probes.1.at=null", "probes.1.x=28.5"])
+    assert run_key(by_label, registry, with_code=False) == run_key(by_x, registry, with_code=False)
+    moved = load_experiment(SAVILLE, ["probes.1.at=null", "probes.1.x=28.6"])
+    assert run_key(moved, registry, with_code=False) != run_key(by_x, registry, with_code=False)

@@ -28,8 +28,12 @@ class OvertoppingReference(BaseModel):
 def without_references(experiment: dict) -> dict:
     """The experiment (a JSON dict, changed in place and returned) without its probes' ``reference``
     entries: a published value to compare with changes what ``sphframe analyse`` prints, not what a
-    run computes, so the identity of a run (a sweep's cache key, a resume's check) leaves it out."""
+    run computes, so the identity of a run (a sweep's cache key, a resume's check) leaves it out.  Nor
+    does an overtopping section's ``at`` once its ``x`` is resolved: ``at: crest`` and ``x: 28.5`` on
+    that crest are the same run."""
     for probe in experiment.get("probes") or []:
         if isinstance(probe, dict):
             probe.pop("reference", None)
+            if probe.get("x") is not None:  # the section's x, resolved from the segment `at` names, is the run's
+                probe.pop("at", None)
     return experiment

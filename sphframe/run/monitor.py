@@ -256,9 +256,9 @@ def _pair(s: Settings) -> str:
 
 def _wall_line(s: Settings) -> str:
     if s.coefficient is not None:
-        return (f"set boundary.coefficient: {2.0 * s.coefficient:g} (2x today's {s.coefficient:g}: a 10 times "
-                f"weaker repulsive wall let the dam break's fluid within 0.1 dx of the bed by 0.11 s, the "
-                f"default kept it 0.29 dx away over 0.4 s)")
+        return (f"set boundary.coefficient: {2.0 * s.coefficient:g} (2x today's {s.coefficient:g}; doubling the "
+                f"default 0.4 kept the example dam break's fluid 0.1 dx or more off its walls over 0.4 s, its "
+                f"front 4 % ahead at 0.2 s)")
     return ("set boundary.type: dynamic (dynamic walls kept the dam break's fluid 0.88 dx or more from "
             "their particles)")
 
