@@ -374,6 +374,9 @@ def format_errors(exc: ValidationError, source: str = "experiment") -> str:
     errors = exc.errors(include_url=False)
     for err in errors[:MAX_ERRORS_SHOWN]:
         loc = tuple(err["loc"]) + tuple(err.get("ctx", {}).get("path", ()))  # a list too long
+        if not loc and err["type"] == "value_error":  # a cross-field check: its message names the fields
+            lines.append(f"  {_error_message(err)}")
+            continue
         lines.append(f"  {_readable_loc(loc)}: {_error_message(err)}")
     if len(errors) > MAX_ERRORS_SHOWN:
         lines.append(f"  ... and {len(errors) - MAX_ERRORS_SHOWN} more")
