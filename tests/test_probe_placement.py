@@ -163,6 +163,12 @@ def test_a_wave_above_the_breaking_limit_of_its_depth_warns_at_start():
         wm.rest_polyline(ctx)
 
 
+def test_an_irregular_sea_above_the_breaking_limit_warns_with_its_hm0():
+    wm, ctx = paddle(type="irregular_piston", x=0.0, spectrum="jonswap", hm0=0.5, tp=1.5)
+    with pytest.warns(SetupWarning, match=r"Hm0 = 0.5 m is above the breaking limit .* set hm0: 0.249"):
+        wm.rest_polyline(ctx)
+
+
 def test_the_cli_prints_a_setup_warning_as_one_line(capsys):
     from sphframe.cli import _one_line_setup_warnings
 
