@@ -22,6 +22,7 @@ from sphframe.registry import Registry, autoload_hint, get_registry
 from sphframe.experiment.files import (  # noqa: F401  (re-exported: reading and overriding experiments)
     TERM_SHORTHANDS, apply_override, load_yaml, read_file)
 from sphframe.experiment.flume import Flume
+from sphframe.experiment.geometry import SceneGeometry
 from sphframe.experiment.presets import DEFAULT_PRESET, PRESETS, apply_preset
 from sphframe.experiment.primitives import (  # noqa: F401  (re-exported: the scene's models)
     FluidBlock, FluidPolygon, InitialVelocity, Point, RigidRotation, Tank, UniformVelocity, Wall, expand_scene)
@@ -72,10 +73,14 @@ class Stability(_Model):
     monitor_every: int = Field(10, ge=0, description="evaluate the early-warning monitor every this "
                                "many steps (-); 0 = off.  Each quantity past its level prints one "
                                "warning line, once, and is kept in the output's `warnings` table")
-    warn_density: float = Field(0.05, gt=0.0, description="warn when max |rho/rho0 - 1| over the fluid "
-                                "exceeds this (-)")
-    warn_pair_distance: float = Field(0.5, ge=0.0, description="warn when two fluid particles come "
-                                      "closer than this many dx (dx; the classifier's clump level); 0 = never")
+    warn_density: float = Field(0.08, gt=0.0, description="warn when max |rho/rho0 - 1| over the fluid "
+                                "exceeds this (-); impacts in completed runs reach about 1.5 / "
+                                "sound_speed_coefficient (0.076 in the dam break at 20, 0.092 on Saville's "
+                                "seawall at 16): raise it at a lower coefficient (docs/stability.md)")
+    warn_pair_distance: float = Field(0.0, ge=0.0, description="warn when two fluid particles come "
+                                      "closer than this many dx (dx; 0.5 is the classifier's clump level); "
+                                      "default 0 = never: every run of the stability maps, stable ones and "
+                                      "still water included, came closer than 0.5 dx (docs/stability.md)")
     warn_wall_distance: float = Field(0.1, ge=0.0, description="a fluid particle closer than this many "
                                       "dx to a wall counts as near it (dx): to the wall line for "
                                       "repulsive walls, to the nearest wall particle for fluid-like "
@@ -315,6 +320,28 @@ class ExperimentBase(_Model):
             if isinstance(name, str) and (not name.strip() or "/" in name or name in (".", "..")):
                 raise ValueError(f"probes.{k}.name {name!r}: names the probe's time series in the "
                                  f"output file: give a non-empty name without '/'")
+        self._place_probes()
+
+    def _place_probes(self):
+        """Each probe config with a ``check_placement(scene)`` hook checks where it stands against
+        the scene's geometry (sphframe.experiment.geometry) and may complete itself from it."""
+        scene = None
+        for k, probe in enumerate(self.probes):
+            check = getattr(probe, "check_placement", None)
+            if not callable(check):
+                continue
+            if scene is None:
+                scene = SceneGeometry(self)
+            label = f"probes.{k} (type {getattr(probe, 'type', '?')})"
+            try:
+                placed = check(scene)
+            except ValueError as exc:
+                raise ValueError(f"{label}: {exc}") from None
+            except Exception as exc:  # a bug in a probe plugin's check: say whose
+                raise ValueError(f"{label}: its placement check failed ({type(exc).__name__}: {exc}); "
+                                 f"report it to the probe plugin's author or remove the probe") from None
+            if placed is not None:
+                self.probes[k] = placed
 
     @property
     def h(self) -> float:
@@ -351,6 +378,9 @@ def format_errors(exc: ValidationError, source: str = "experiment") -> str:
     errors = exc.errors(include_url=False)
     for err in errors[:MAX_ERRORS_SHOWN]:
         loc = tuple(err["loc"]) + tuple(err.get("ctx", {}).get("path", ()))  # a list too long
+        if not loc and err["type"] == "value_error":  # a cross-field check: its message names the fields
+            lines.append(f"  {_error_message(err)}")
+            continue
         lines.append(f"  {_readable_loc(loc)}: {_error_message(err)}")
     if len(errors) > MAX_ERRORS_SHOWN:
         lines.append(f"  ... and {len(errors) - MAX_ERRORS_SHOWN} more")
