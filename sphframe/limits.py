@@ -3,7 +3,11 @@
 The limits keep a mistyped experiment from running for hours or exhausting memory before it is
 refused (docs/output.md, "Input limits"):
 
-* the experiment file is at most ``MAX_FILE_BYTES``;
+* the experiment file is at most ``MAX_FILE_BYTES``, a regular file (not a FIFO or a device),
+  with at most ``MAX_VALUES`` values and ``MAX_NESTING`` levels of nesting once its YAML aliases
+  are expanded (counted on the parsed node graph, before any Python object is built) and no
+  integer longer than ``MAX_INT_DIGITS`` digits; the same holds for sweep files and for the values
+  of ``--set``, ``--grid`` and ``--metric``;
 * any list in it (scene items, polyline points, gauge positions, probes, ...) has at most
   ``MAX_LIST_ITEMS`` items;
 * snapshot and probe intervals are at least ``MIN_INTERVAL`` seconds and give at most
@@ -26,6 +30,9 @@ from pydantic import BaseModel, ConfigDict, model_validator
 from pydantic_core import PydanticCustomError
 
 MAX_FILE_BYTES = 1_000_000  #: largest experiment file (bytes)
+MAX_VALUES = 200_000  #: most values (scalars, lists, mappings) in a file, aliases expanded (-)
+MAX_NESTING = 100  #: deepest nesting of lists and mappings in a file, aliases expanded (levels)
+MAX_INT_DIGITS = 100  #: longest integer in a file or on the command line (digits)
 MAX_LIST_ITEMS = 10_000  #: longest list in an experiment (items)
 MIN_INTERVAL = 1.0e-6  #: shortest snapshot or probe interval (s)
 MAX_SAMPLES = 10_000_000  #: most snapshots or samples of one probe over time.end (-)

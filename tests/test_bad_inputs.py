@@ -317,10 +317,10 @@ def test_file_over_the_size_limit(tmp_path, capsys):
 
 
 @pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="needs /dev/zero")
-def test_endless_file_is_cut_at_the_size_limit(tmp_path, capsys):
+def test_endless_file_is_refused_as_not_a_regular_file(tmp_path, capsys):
     link = tmp_path / "zero.yaml"
     link.symlink_to("/dev/zero")
-    refused(capsys, ["validate", link], "zero.yaml", "larger than")
+    refused(capsys, ["validate", link], "zero.yaml", "is a character device, not a regular file")
 
 
 def test_directory_as_the_experiment(tmp_path, capsys):

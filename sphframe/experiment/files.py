@@ -1,8 +1,16 @@
 """Experiment data before validation: experiment files read within the input limits (YAML with
 duplicate keys refused, TOML, JSON), ``--set`` assignments applied to that data, and the top-level
-fields that stand for a built-in equation term."""
+fields that stand for a built-in equation term.
+
+Every YAML text (a file, a ``--set``, ``--grid`` or ``--metric`` value) is parsed in two stages:
+PyYAML composes a node graph (an alias is the same node as its anchor, so the graph is as small as
+the text), :func:`_check_graph` counts the values and the depth the aliases expand to, and only
+then are Python objects built.  An alias bomb is refused in milliseconds, before it exists."""
 from __future__ import annotations
 
+import os
+import re
+import stat
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -10,15 +18,68 @@ from typing import Any
 import yaml
 
 from sphframe.errors import ExperimentError
-from sphframe.limits import MAX_FILE_BYTES
+from sphframe.limits import MAX_FILE_BYTES, MAX_INT_DIGITS, MAX_NESTING, MAX_VALUES
 
 #: the top-level fields that stand for a built-in term: field -> (term type, its config field)
 TERM_SHORTHANDS = {"density_diffusion": ("density_diffusion", "delta"), "xsph_epsilon": ("xsph", "epsilon")}
 
+_INT_TAG = "tag:yaml.org,2002:int"
+_LIMITS = "see 'Input limits' in docs/output.md"
 
-class _Loader(yaml.SafeLoader):
-    """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML would
-    silently keep the last one).  Keys merged in with ``<<: *anchor`` may still be overridden."""
+
+def _dotted(path) -> str:
+    return ".".join(str(p) for p in path if p is not None)
+
+
+class _Limits:
+    """PyYAML's safe loading (see :func:`load_yaml`), except that a key given twice in one mapping
+    is an error (PyYAML would silently keep the last one), and that the input limits hold: nesting at
+    most MAX_NESTING levels (checked while composing), integers of at most MAX_INT_DIGITS digits, and
+    at most MAX_VALUES values with the aliases expanded (checked on the node graph before
+    construction).  Keys merged in with ``<<: *anchor`` may still be overridden."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._path: list = []  # the keys and indices down to the node being composed
+        self._nodes = 0  # the nodes composed so far (aliases not expanded)
+
+    def compose_node(self, parent, index):
+        if isinstance(parent, yaml.SequenceNode):
+            part = index
+        elif isinstance(parent, yaml.MappingNode):
+            part = index.value if isinstance(index, yaml.ScalarNode) else "(a key)"
+        else:
+            part = None
+        self._path.append(part)
+        self._nodes += 1
+        try:
+            if self._nodes > MAX_VALUES:  # refused as soon as it is passed, not at the end of the file
+                raise yaml.composer.ComposerError(
+                    None, None, f"{_dotted(self._path[:2]) or 'the file'} holds more than {MAX_VALUES:,} values; "
+                    f"at most {MAX_VALUES:,} are allowed ({_LIMITS})", self.peek_event().start_mark)
+            if len(self._path) > MAX_NESTING + 1:
+                where = _dotted(self._path[:2]) or "the top level"
+                raise yaml.composer.ComposerError(
+                    None, None, f"{where}: lists or sections nested too deeply (more than {MAX_NESTING} levels; "
+                    f"{_LIMITS})", self.peek_event().start_mark)
+            node = super().compose_node(parent, index)
+            if isinstance(node, yaml.ScalarNode) and node.tag == _INT_TAG:
+                digits = len(node.value.replace("_", "").lstrip("+-"))
+                if digits > MAX_INT_DIGITS:
+                    where = _dotted(self._path) or "the value"
+                    raise yaml.composer.ComposerError(
+                        None, None, f"{where}: an integer of {digits:,} digits; at most {MAX_INT_DIGITS} are "
+                        f"allowed", node.start_mark)
+            return node
+        finally:
+            self._path.pop()
+
+    def get_single_data(self):
+        node = self.get_single_node()
+        if node is None:
+            return None
+        _check_graph(node)
+        return self.construct_document(node)
 
     def construct_mapping(self, node, deep=False):
         if isinstance(node, yaml.MappingNode):
@@ -40,7 +101,80 @@ class _Loader(yaml.SafeLoader):
         return super().construct_mapping(node, deep)
 
 
-def _parse_message(exc, text: str = "") -> str:
+class _Loader(_Limits, yaml.SafeLoader):
+    """The limits on PyYAML's pure-Python safe loader."""
+
+
+try:  # libyaml scans and parses in C (7 times faster); the composer stays PyYAML's own, with the limits
+    from yaml.cyaml import CParser as _CParser
+
+    class _FastLoader(_Limits, yaml.composer.Composer, _CParser, yaml.constructor.SafeConstructor,
+                      yaml.resolver.Resolver):
+        """The limits on libyaml's parser (text that is valid UTF-8 only: libyaml encodes it)."""
+
+        def __init__(self, stream):
+            self._path = []  # the keys and indices down to the node being composed
+            self._nodes = 0  # the nodes composed so far (aliases not expanded)
+            _CParser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+except ImportError:  # PyYAML built without libyaml
+    _FastLoader = _Loader
+
+
+def _children(node) -> list:
+    if isinstance(node, yaml.SequenceNode):
+        return node.value
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    return []
+
+
+def _check_graph(root) -> None:
+    """Refuse (ComposerError) a node graph whose aliases make it cyclic, or which, with its aliases
+    expanded, holds more than MAX_VALUES values or nests deeper than MAX_NESTING levels.  Sizes are
+    counted once per distinct node (an alias is its anchor's node), so the check takes time in
+    proportion to the text, however far the aliases would expand."""
+    size: dict[int, int] = {}
+    height: dict[int, int] = {}
+    active: set[int] = set()
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        k = id(node)
+        if done:
+            kids = _children(node)
+            size[k] = min(MAX_VALUES + 1, 1 + sum(size[id(c)] for c in kids))
+            height[k] = 1 + max((height[id(c)] for c in kids), default=0)
+            active.discard(k)
+            continue
+        if k in size:
+            continue
+        if k in active:
+            raise yaml.composer.ComposerError(None, None, "an alias refers to a list or mapping that contains "
+                                              "it (a structure without end): remove that alias",
+                                              node.start_mark)
+        active.add(k)
+        stack.append((node, True))
+        stack.extend((c, False) for c in _children(node))
+    big, deep = size[id(root)] > MAX_VALUES, height[id(root)] > MAX_NESTING + 1
+    if not (big or deep):
+        return
+    # name the top-level field that passes the limit, and mark where its value starts
+    where, mark = "the file", root.start_mark
+    if isinstance(root, yaml.MappingNode) and root.value:
+        key, value = max(root.value, key=lambda kv: (size if big else height)[id(kv[1])])
+        where, mark = (key.value if isinstance(key, yaml.ScalarNode) else "a key"), value.start_mark
+    aliased = " through its aliases (*name)" if len(size) < size[id(root)] or deep else ""
+    if big:
+        what = f"{where} holds more than {MAX_VALUES:,} values{aliased}; at most {MAX_VALUES:,} are allowed"
+    else:
+        what = f"{where}: lists or sections nested too deeply (more than {MAX_NESTING} levels){aliased}"
+    raise yaml.composer.ComposerError(None, None, f"{what} ({_LIMITS})", mark)
+
+
+def parse_message(exc, text: str = "") -> str:
     """One line: the problem and where (PyYAML's own text spans several lines)."""
     if isinstance(exc, yaml.reader.ReaderError):
         char = exc.character if isinstance(exc.character, int) else ord(exc.character)
@@ -54,20 +188,44 @@ def _parse_message(exc, text: str = "") -> str:
 
 
 def load_yaml(text: str):
-    """Parse YAML text with :class:`_Loader` (duplicate keys refused)."""
-    return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
-
-
-def _read_text(path: Path) -> str:
-    """The file's text: at most MAX_FILE_BYTES, UTF-8; every OSError becomes an ExperimentError."""
+    """Parse YAML text with :class:`_Loader`: safe tags only (a ``!!python/...`` tag is an error, never
+    run), duplicate keys refused, the input limits checked before any object is built."""
     try:
-        with open(path, "rb") as f:
+        text.encode("utf-8")
+        loader = _FastLoader
+    except UnicodeEncodeError:  # lone surrogates (a command-line argument that is not UTF-8)
+        loader = _Loader
+    return yaml.load(text, Loader=loader)  # noqa: S506 (safe constructors only)
+
+
+_KINDS = ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character device"),
+          (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"), (stat.S_ISDIR, "a folder"))
+
+
+def _read_text(path: Path, what: str = "experiment file") -> str:
+    """The file's text: a regular file (a FIFO would block the read forever, a device never end), at
+    most MAX_FILE_BYTES, UTF-8; every OSError becomes an ExperimentError.  The file is opened without
+    blocking and checked with fstat, so a FIFO is refused at once and not waited on."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    except OSError as exc:
+        raise ExperimentError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = next((name for test, name in _KINDS if test(mode)), "not a regular file")
+            raise ExperimentError(f"{path} is {kind}, not a regular file: give the {what} itself "
+                                  f"(a .yaml or .toml file)")
+        os.set_blocking(fd, True)
+        with os.fdopen(fd, "rb", closefd=False) as f:
             raw = f.read(MAX_FILE_BYTES + 1)
     except OSError as exc:
-        raise ExperimentError(f"cannot read experiment file {path}: {exc.strerror or exc}") from None
+        raise ExperimentError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    finally:
+        os.close(fd)
     if len(raw) > MAX_FILE_BYTES:
         raise ExperimentError(f"{path} is larger than {MAX_FILE_BYTES:,} bytes, the limit for an experiment "
-                              f"file: is it the right file? (see 'Input limits' in docs/output.md)")
+                              f"file: is it the right file? ({_LIMITS})")
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
@@ -76,22 +234,57 @@ def _read_text(path: Path) -> str:
                               f"the file as UTF-8") from None
 
 
-def read_file(path: str | Path) -> dict:
+def _check_tree(data, source: str) -> None:
+    """The input limits on data parsed from TOML (which has no aliases): at most MAX_VALUES values,
+    MAX_NESTING levels and integers of at most MAX_INT_DIGITS digits, each refusal naming the field."""
+    count, stack = 0, [(data, ())]
+    while stack:
+        value, path = stack.pop()
+        count += 1
+        if count > MAX_VALUES:
+            raise ExperimentError(f"{source}: more than {MAX_VALUES:,} values; at most {MAX_VALUES:,} are allowed "
+                                  f"({_LIMITS})")
+        if len(path) > MAX_NESTING:
+            raise ExperimentError(f"{source}: {_dotted(path[:1])}: lists or sections nested more than "
+                                  f"{MAX_NESTING} levels; {_LIMITS})")
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**MAX_INT_DIGITS:
+            raise ExperimentError(f"{source}: {_dotted(path) or 'the value'}: an integer of more than "
+                                  f"{MAX_INT_DIGITS} digits; at most {MAX_INT_DIGITS} are allowed")
+        if isinstance(value, dict):
+            stack.extend((v, path + (k,)) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((v, path + (i,)) for i, v in enumerate(value))
+
+
+def _long_number_line(text: str) -> int | None:
+    """The line of the first run of more than MAX_INT_DIGITS digits in ``text``."""
+    m = re.search(r"\d(?:_?\d){%d,}" % MAX_INT_DIGITS, text)
+    return text[:m.start()].count("\n") + 1 if m else None
+
+
+def read_file(path: str | Path, what: str = "experiment file") -> dict:
     path = Path(path)
     if not path.exists():
-        raise ExperimentError(f"experiment file {path} does not exist")
+        raise ExperimentError(f"{what} {path} does not exist")
     if path.is_dir():
-        raise ExperimentError(f"{path} is a folder, not an experiment file: give the .yaml or .toml file")
+        raise ExperimentError(f"{path} is a folder, not an {what}: give the .yaml or .toml file")
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".yaml", ".yml", ".json"):
         raise ExperimentError(f"{path}: unknown experiment format {path.suffix!r}; use .yaml or .toml")
-    text = _read_text(path)
+    text = _read_text(path, what)
     try:
         data = tomllib.loads(text) if suffix == ".toml" else load_yaml(text)
     except (yaml.YAMLError, tomllib.TOMLDecodeError) as exc:
-        raise ExperimentError(f"{path}: cannot parse: {_parse_message(exc, text)}") from None
+        raise ExperimentError(f"{path}: cannot parse: {parse_message(exc, text)}") from None
     except RecursionError:
         raise ExperimentError(f"{path}: cannot parse: lists or sections nested too deeply") from None
+    except ValueError:  # tomllib: an integer past Python's int-string limit (4,300 digits)
+        line = _long_number_line(text)
+        raise ExperimentError(f"{path}: cannot parse: an integer of more than {MAX_INT_DIGITS} digits"
+                              + (f" on line {line}" if line else "") + f"; at most {MAX_INT_DIGITS} are allowed") \
+            from None
+    if suffix == ".toml":
+        _check_tree(data, str(path))
     if not isinstance(data, dict):
         raise ExperimentError(f"{path}: the top level must be a mapping of fields")
     return data
@@ -104,12 +297,15 @@ def apply_override(data: dict, assignment: str) -> None:
     if "=" not in assignment:
         raise ExperimentError(f"--set {assignment!r}: expected path.to.field=value")
     path, raw = assignment.split("=", 1)
+    if len(assignment) > MAX_FILE_BYTES:
+        raise ExperimentError(f"--set {path[:60]}: the assignment is longer than {MAX_FILE_BYTES:,} characters "
+                              f"({_LIMITS})")
     append = path.endswith("+")
     path = path[:-1] if append else path
     try:
         value = load_yaml(raw)
     except (yaml.YAMLError, RecursionError) as exc:
-        why = _parse_message(exc, raw) if isinstance(exc, yaml.YAMLError) else "nested too deeply"
+        why = parse_message(exc, raw) if isinstance(exc, yaml.YAMLError) else "nested too deeply"
         shown = raw if len(raw) <= 60 else raw[:57] + "..."
         raise ExperimentError(f"--set {path}: cannot parse value {shown!r}: {why}") from None
     keys = path.strip().split(".")

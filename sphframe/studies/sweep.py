@@ -44,6 +44,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from sphframe.experiment.config import ExperimentError, apply_override, format_errors, read_file, term_configs, validate
+from sphframe.experiment.files import parse_message, load_yaml
 
 #: modules whose source decides what a run computes (with the plugins it uses): part of the run key
 #: the source files a run executes (relative to the sphframe package), digested into its run key
@@ -114,7 +115,7 @@ class SweepResult:
 # ---- the spec ------------------------------------------------------------------------------------
 def load_sweep(path: str | Path) -> tuple[SweepSpec, Path]:
     """A sweep file and the folder its relative paths start from."""
-    data = read_file(path)
+    data = read_file(path, "sweep file")
     try:
         return SweepSpec.model_validate(data), Path(path).resolve().parent
     except ValidationError as exc:
@@ -122,10 +123,10 @@ def load_sweep(path: str | Path) -> tuple[SweepSpec, Path]:
 
 
 def is_sweep_file(path: str | Path) -> bool:
-    try:
-        data = read_file(path)
-    except ExperimentError:
-        return False
+    """Whether ``path`` is a sweep file (else an experiment file).  A file that cannot be read or
+    parsed within the input limits is refused here, in one line (ExperimentError): it would be
+    refused as an experiment just the same."""
+    data = read_file(path, "sweep or experiment file")
     return "experiment" in data and "scene" not in data
 
 
@@ -646,15 +647,23 @@ def _fmt(v) -> str:
 
 
 # ---- command-line helpers ------------------------------------------------------------------------
+def _parse_value(option: str, raw: str):
+    """A command-line value parsed as YAML within the input limits (safe tags only: ``!!python/...``
+    is refused, never run); every failure is one ExperimentError naming ``option``."""
+    try:
+        return load_yaml(raw)
+    except (yaml.YAMLError, RecursionError) as exc:
+        why = parse_message(exc, raw) if isinstance(exc, yaml.YAMLError) else "nested too deeply"
+        shown = raw if len(raw) <= 60 else raw[:57] + "..."
+        raise ExperimentError(f"{option}: cannot parse {shown!r}: {why}") from None
+
+
 def parse_axis(text: str) -> tuple[str, list]:
     """``PATH=V1,V2,...`` (values parsed as YAML)."""
     path, sep, raw = text.partition("=")
     if not sep or not path.strip() or not raw.strip():
-        raise ExperimentError(f"--grid {text!r}: expected PATH=V1,V2,... (e.g. dx=0.02,0.01)")
-    try:
-        return path.strip(), [yaml.safe_load(v) for v in raw.split(",")]
-    except yaml.YAMLError as exc:
-        raise ExperimentError(f"--grid {path}: cannot parse {raw!r}: {exc}") from None
+        raise ExperimentError(f"--grid {text[:80]!r}: expected PATH=V1,V2,... (e.g. dx=0.02,0.01)")
+    return path.strip(), [_parse_value(f"--grid {path.strip()}", v) for v in raw.split(",")]
 
 
 def parse_metric(text: str) -> dict:
@@ -664,6 +673,6 @@ def parse_metric(text: str) -> dict:
     for item in filter(None, (s.strip() for s in rest.split(","))):
         key, sep, raw = item.partition("=")
         if not sep:
-            raise ExperimentError(f"--metric {text!r}: expected NAME:option=value,...")
-        out[key.strip()] = yaml.safe_load(raw)
+            raise ExperimentError(f"--metric {text[:80]!r}: expected NAME:option=value,...")
+        out[key.strip()] = _parse_value(f"--metric {name.strip()}: {key.strip()}", raw)
     return out

@@ -1,0 +1,183 @@
+"""Inputs are bounded before they are expanded: YAML alias bombs, deep nesting, too many values,
+integers past the digit limit, python tags, and FIFOs are each refused in one line (exit 2, no
+traceback), in every entry point that reads them: experiment files (YAML, TOML), sweep files,
+``--set``, ``--grid`` and ``--metric``.  The time limits below are guards against a refusal that
+first expands the input (minutes), not benchmarks."""
+from __future__ import annotations
+
+import os
+import threading
+import time
+
+import pytest
+
+from conftest import ROOT
+from sphframe.cli import main
+from sphframe.limits import MAX_INT_DIGITS, MAX_NESTING, MAX_VALUES
+
+BASE = """name: tank
+dx: 0.02
+scene:
+- {type: tank, lower: [0.0, 0.0], upper: [0.4, 0.4]}
+- {type: fluid_block, lower: [0.0, 0.0], upper: [0.2, 0.2]}
+time: {end: 0.01, output_interval: 0.005}
+"""
+# nine levels of nine aliases each: 9**9 (387 million) values once expanded, 90 in the text
+LEVELS = "a0: &a0 [1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
+    f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]\n" for i in range(1, 10))
+BOMB = "anchors:\n" + "".join("  " + line for line in LEVELS.splitlines(True))
+HUGE = "1" * 5000  # past Python's int-string limit (4,300 digits): a ValueError deep in a parser
+LONG = "1" * (MAX_INT_DIGITS + 1)  # within Python's limit, past sphframe's
+
+
+def refused(capsys, argv, *fragments, within: float = 5.0):
+    """The CLI exits 2 with one `error:` line naming every fragment, no traceback, within ``within`` s."""
+    t0 = time.perf_counter()
+    code = main([str(a) for a in argv])
+    took = time.perf_counter() - t0
+    out, err = capsys.readouterr()
+    assert code == 2, f"exit {code}; stdout: {out[-400:]!r}; stderr: {err[-400:]!r}"
+    assert err.startswith("error:") and "Traceback" not in err and err.count("\n") == 1, err
+    for fragment in fragments:
+        assert fragment in err, f"{fragment!r} not in {err!r}"
+    assert took < within, f"refused after {took:.1f} s: {err}"
+    return err
+
+
+def write(tmp_path, text, name="exp.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+# ---- YAML: aliases, nesting, values ------------------------------------------------------------------
+@pytest.mark.parametrize("where,text", [
+    ("probes", BASE + BOMB + "probes: *a9\n"),
+    ("probes", BASE + BOMB + "probes: [{type: gauge, x: *a9, interval: 0.01}]\n"),
+    ("scene", BASE.replace("scene:\n", "scene_unused:\n") + BOMB + "scene: *a9\n"),
+    ("anchors", BASE + BOMB),  # under a key validation would refuse anyway: refused before it
+])
+def test_alias_bombs_are_refused_before_they_expand(tmp_path, capsys, where, text):
+    err = refused(capsys, ["validate", write(tmp_path, text)], "exp.yaml", "cannot parse",
+                  f"more than {MAX_VALUES:,} values", "aliases", within=5.0)
+    assert where in err or "anchors" in err
+
+
+def test_aliases_within_the_limits_still_work(tmp_path, capsys):
+    text = BASE.replace("lower: [0.0, 0.0], upper: [0.4, 0.4]", "lower: &origin [0.0, 0.0], upper: [0.4, 0.4]")
+    text = text.replace("{type: fluid_block, lower: [0.0, 0.0]", "{type: fluid_block, lower: *origin")
+    assert main(["validate", str(write(tmp_path, text))]) == 0, capsys.readouterr().err
+
+
+def test_an_alias_inside_its_own_anchor_is_refused(tmp_path, capsys):
+    refused(capsys, ["validate", write(tmp_path, BASE + "probes: &p [*p]\n")], "alias refers to a list or mapping "
+            "that contains it")
+
+
+def test_nesting_past_the_limit_is_refused_naming_the_field(tmp_path, capsys):
+    deep = "[" * (MAX_NESTING + 5) + "]" * (MAX_NESTING + 5)
+    refused(capsys, ["validate", write(tmp_path, BASE + f"gravity: {deep}\n")], "gravity", "nested too deeply",
+            f"more than {MAX_NESTING} levels")
+    # nesting built by aliases, each anchor within the limit
+    half = MAX_NESTING // 2 + 5
+    text = BASE + "x-a: &a " + "[" * half + "1" + "]" * half + "\ngravity: " + "[" * half + "*a" + "]" * half + "\n"
+    refused(capsys, ["validate", write(tmp_path, text)], "nested too deeply", "aliases")
+
+
+def test_too_many_values_without_aliases(tmp_path, capsys):
+    text = BASE + "probes: [" + ",".join(["0"] * (MAX_VALUES + 10)) + "]\n"
+    refused(capsys, ["validate", write(tmp_path, text)], "probes holds more than", f"{MAX_VALUES:,} values")
+
+
+def test_python_tags_are_refused_never_run(tmp_path, capsys):
+    marker = tmp_path / "ran"
+    text = BASE + f"x: !!python/object/apply:os.system ['touch {marker}']\n"
+    refused(capsys, ["validate", write(tmp_path, text)], "python/object/apply")
+    assert not marker.exists()
+
+
+# ---- integers past the digit limit, in every entry point -----------------------------------------------
+@pytest.mark.parametrize("digits", [HUGE, LONG], ids=["5000 digits", "101 digits"])
+def test_huge_integer_in_yaml_and_toml(tmp_path, capsys, digits):
+    refused(capsys, ["validate", write(tmp_path, BASE.replace("dx: 0.02", f"dx: {digits}"))], "dx",
+            f"at most {MAX_INT_DIGITS} are allowed")
+    toml = f'name = "tank"\ndx = {digits}\n[time]\nend = 0.01\n'
+    err = refused(capsys, ["validate", write(tmp_path, toml, "exp.toml")], "exp.toml",
+                  f"more than {MAX_INT_DIGITS} digits")
+    assert "dx" in err or "line 2" in err
+
+
+def test_huge_integer_in_set(capsys):
+    refused(capsys, ["validate", ROOT / "examples" / "dam_break_2d.yaml", "--set", f"dx={HUGE}"], "--set dx",
+            "5,000 digits")
+    refused(capsys, ["validate", ROOT / "examples" / "dam_break_2d.yaml", "--set", f"scene.{HUGE}=1"], "--set",
+            "not a valid index")
+
+
+def test_huge_integer_in_grid_and_metric(tmp_path, capsys):
+    exp = ROOT / "examples" / "dam_break_2d.yaml"
+    out = ["--out", tmp_path / "sw"]
+    refused(capsys, ["sweep", exp, "--grid", f"dx=0.01,{HUGE}", *out], "--grid dx", "5,000 digits")
+    refused(capsys, ["sweep", exp, "--grid", "dx=0.01", "--metric", f"gauge_height:column=eta,n1={HUGE}", *out],
+            "--metric gauge_height: n1", "5,000 digits")
+    assert not (tmp_path / "sw").exists()  # refused before the sweep folder is made
+
+
+@pytest.mark.parametrize("value,fragment", [
+    ("!!python/object/apply:os.system [echo hi]", "python/object/apply"),
+    ("!!python/name:os.system", "python/name"),
+    ("[unclosed", "expected ',' or ']'"),
+    ("@reserved", "cannot start any token"),
+])
+def test_metric_values_are_parsed_safely_in_one_line(tmp_path, capsys, value, fragment):
+    refused(capsys, ["sweep", ROOT / "examples" / "dam_break_2d.yaml", "--grid", "dx=0.01", "--metric",
+                     f"gauge_height:column={value}", "--out", tmp_path / "sw"], "--metric gauge_height: column",
+            fragment)
+
+
+@pytest.mark.parametrize("name,text", [
+    ("sweep.yaml", f"experiment: {ROOT / 'examples' / 'dam_break_2d.yaml'}\ngrid: {{dx: [0.01, {HUGE}]}}\n"),
+    ("sweep.toml", f"experiment = '{ROOT / 'examples' / 'dam_break_2d.yaml'}'\nworkers = {HUGE}\n[grid]\ndx = [0.01]\n"),
+    ("sweep.yaml", f"experiment: {ROOT / 'examples' / 'dam_break_2d.yaml'}\n" + BOMB + "grid: {dx: *a9}\n"),
+])
+def test_bad_sweep_files(tmp_path, capsys, name, text):
+    refused(capsys, ["sweep", write(tmp_path, text, name), "--out", tmp_path / "sw"], name, "cannot parse")
+
+
+# ---- only regular files ------------------------------------------------------------------------------
+def _in_thread(argv):
+    """main(argv) in a daemon thread: (finished, exit code); a blocking open leaves finished False."""
+    result = {}
+    t = threading.Thread(target=lambda: result.setdefault("code", main([str(a) for a in argv])), daemon=True)
+    t.start()
+    t.join(10)
+    return not t.is_alive(), result.get("code")
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+@pytest.mark.parametrize("command", ["validate", "run", "sweep"])
+def test_a_fifo_is_refused_not_waited_on(tmp_path, capsys, command):
+    fifo = tmp_path / "exp.yaml"
+    os.mkfifo(fifo)
+    extra = ["--out", tmp_path / "sw"] if command == "sweep" else []
+    finished, code = _in_thread([command, fifo, *extra])
+    assert finished, f"sphframe {command} blocked on a FIFO"
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "is a FIFO (named pipe), not a regular file" in err, err
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_a_fifo_as_the_sweeps_experiment_is_refused(tmp_path, capsys):
+    fifo = tmp_path / "base.yaml"
+    os.mkfifo(fifo)
+    sweep = write(tmp_path, f"experiment: {fifo}\ngrid: {{dx: [0.01]}}\n", "sweep.yaml")
+    finished, code = _in_thread(["sweep", sweep, "--out", tmp_path / "sw"])
+    assert finished, "the sweep blocked on its FIFO experiment"
+    err = capsys.readouterr().err
+    assert code == 2 and "base.yaml is a FIFO" in err and err.count("\n") == 1, err
+
+
+def test_limits_are_documented():
+    text = (ROOT / "docs" / "output.md").read_text()
+    for value in (f"{MAX_VALUES:,}", f"{MAX_NESTING}", f"{MAX_INT_DIGITS}"):
+        assert value in text
