@@ -264,9 +264,13 @@ def _long_number_line(text: str) -> int | None:
 
 def read_file(path: str | Path, what: str = "experiment file") -> dict:
     path = Path(path)
-    if not path.exists():
-        raise ExperimentError(f"{what} {path} does not exist")
-    if path.is_dir():
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        raise ExperimentError(f"{what} {path} does not exist") from None
+    except OSError as exc:  # a name too long, a loop of links, no permission on a folder ...
+        raise ExperimentError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
+    if stat.S_ISDIR(mode):
         raise ExperimentError(f"{path} is a folder, not an {what}: give the .yaml or .toml file")
     suffix = path.suffix.lower()
     if suffix not in (".toml", ".yaml", ".yml", ".json"):

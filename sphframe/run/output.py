@@ -21,6 +21,7 @@ section, ``<stem>.ckpt.h5`` (sphframe.checkpoint).
 from __future__ import annotations
 
 import datetime as _dt
+import errno
 import json
 import os
 import uuid
@@ -46,6 +47,14 @@ def _one_line(exc) -> str:
 
 def check_target(path: Path, overwrite: bool) -> None:
     """Refuse, before anything is written, an output path that cannot become a new HDF5 file."""
+    try:
+        _check_target(path, overwrite)
+    except OSError as exc:  # a name too long for the file system, a loop of links, ...
+        raise OutputError(f"cannot create output file {path}: {exc.strerror or exc}: choose another path "
+                          f"with -o / output.path") from None
+
+
+def _check_target(path: Path, overwrite: bool) -> None:
     if path.is_dir():
         raise OutputError(f"output file {path} is a folder: give a file name, e.g. {path / 'run.h5'}")
     if path.exists() and not overwrite:
@@ -115,12 +124,35 @@ def versions(registry) -> dict:
     return out
 
 
+def is_locked(exc) -> bool:
+    """True when h5py could not open a file because another process holds its HDF5 lock: the
+    errno of a busy lock (EAGAIN / EWOULDBLOCK, raised as BlockingIOError).  Classified by errno,
+    not by the message: a truncated file's message names its "sblock", which contains "lock"."""
+    return isinstance(exc, OSError) and exc.errno in (errno.EAGAIN, errno.EWOULDBLOCK)
+
+
+def _lock_failed(exc) -> bool:
+    """True when HDF5 could not take the file's lock at all (busy, or a file system without locks)."""
+    return is_locked(exc) or (isinstance(exc, OSError) and "unable to lock file" in str(exc))
+
+
+def damage(path, exc) -> str:
+    """One line for a file h5py cannot open: damaged (truncated, or not HDF5 at all) and what to
+    do, or h5py's reason on one line."""
+    text = str(exc)
+    if "truncated file" in text:
+        return f"{path} is damaged (truncated?): delete or restore it"
+    if "file signature not found" in text:
+        return f"{path} is damaged or not an HDF5 file (no HDF5 signature): delete or restore it"
+    return f"{path} cannot be opened ({_one_line(exc)})"
+
+
 def held_by_writer(path) -> bool:
     """True when another process has the HDF5 file ``path`` open for writing (it holds the lock)."""
     try:
         h5py.File(path, "r", locking=True).close()
     except OSError as exc:
-        return "lock" in str(exc).lower()
+        return is_locked(exc)
     return False
 
 
@@ -143,7 +175,9 @@ class OutputWriter:
             try:
                 self.f = h5py.File(self.path, "a")
             except OSError as exc:
-                raise OutputError(f"cannot reopen {self.path} to resume it: {_one_line(exc)}") from None
+                why = ("another run is writing it (it holds the file's lock)" if is_locked(exc)
+                       else damage(self.path, exc))
+                raise OutputError(f"cannot reopen {self.path} to resume it: {why}") from None
             a = self.f.attrs
             self._shape = (int(a["dim"]), int(a["n_particles"])) if "dim" in a and "n_particles" in a else None
             return
@@ -368,7 +402,7 @@ def open_run(path):
     try:
         return h5py.File(path, "r")
     except OSError as exc:
-        if "lock" not in str(exc):
+        if not _lock_failed(exc):
             raise
         return h5py.File(path, "r", locking=False)
 
@@ -389,6 +423,8 @@ def reading(path, error: type[Exception] = OutputError):
         raise error(f"run file {path} {what}")
     try:
         f = open_run(path)
+    except OSError as exc:
+        raise error(f"run file {damage(path, exc)}") from None
     except _READ_ERRORS as exc:
         raise error(f"{path} is not a readable HDF5 run file ({_one_line(exc)})") from None
     try:
