@@ -181,3 +181,64 @@ def test_limits_are_documented():
     text = (ROOT / "docs" / "output.md").read_text()
     for value in (f"{MAX_VALUES:,}", f"{MAX_NESTING}", f"{MAX_INT_DIGITS}"):
         assert value in text
+
+
+# ---- a damaged run file is not "locked" ----------------------------------------------------------------
+def test_a_truncated_run_file_is_damaged_not_locked(tmp_path, capsys):
+    """h5py's message for a truncated file names its "sblock": the file is reported damaged (and what
+    to do), never as locked by another run; a file that is not HDF5 at all likewise."""
+    from test_bad_inputs import _run_file
+
+    from sphframe.run.output import held_by_writer
+
+    raw = _run_file(tmp_path / "good.h5").read_bytes()
+    bad = tmp_path / "bad.h5"
+    bad.write_bytes(raw[:len(raw) // 2])
+    for argv in (["analyse", bad], ["render", "--probes", bad, "-o", tmp_path / "frames"]):
+        err = refused(capsys, argv, f"{bad} is damaged (truncated?): delete or restore it")
+        assert "lock" not in err.replace("sblock", "")
+    assert not held_by_writer(bad)
+    bad.write_bytes(b"")
+    refused(capsys, ["analyse", bad], f"{bad} is damaged or not an HDF5 file", "delete or restore it")
+
+
+def test_a_run_file_another_process_writes_is_still_reported_locked(tmp_path, capsys):
+    import subprocess
+    import sys
+
+    import h5py
+
+    from test_bad_inputs import _run_file
+
+    from sphframe.run.output import held_by_writer, is_locked
+
+    held = _run_file(tmp_path / "held.h5")
+    writer = subprocess.Popen([sys.executable, "-c", "import sys, h5py; f = h5py.File(sys.argv[1], 'a'); "
+                               "print('open', flush=True); sys.stdin.read()", str(held)],
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+    try:
+        assert writer.stdout.readline().strip() == "open"
+        with pytest.raises(OSError) as caught:
+            h5py.File(held, "r")
+        assert is_locked(caught.value) and held_by_writer(held)
+        exp = write(tmp_path, BASE)
+        refused(capsys, ["run", exp, "-o", held, "--overwrite"], "is being written by another run")
+    finally:
+        writer.stdin.close()
+        writer.wait(10)
+    assert not held_by_writer(held)
+
+
+# ---- paths the file system refuses -----------------------------------------------------------------
+def test_a_name_too_long_for_the_file_system(tmp_path, capsys):
+    long = "a" * 300
+    refused(capsys, ["validate", tmp_path / f"{long}.yaml"], "cannot read experiment file", "File name too long")
+    exp = write(tmp_path, BASE)
+    refused(capsys, ["run", exp, "-o", tmp_path / f"{long}.h5"], "cannot create output file", "File name too long")
+    refused(capsys, ["sweep", exp, "--grid", "dx=0.02", "--out", tmp_path / long], "--out", "File name too long")
+
+
+def test_a_results_table_that_is_a_folder(tmp_path, capsys):
+    (tmp_path / "sw" / "results.csv").mkdir(parents=True)
+    refused(capsys, ["sweep", write(tmp_path, BASE), "--grid", "dx=0.02", "--out", tmp_path / "sw", "--cached-only"],
+            "results.csv is a folder", "give another --out")

@@ -420,3 +420,62 @@ def test_gauge_harmonic_is_the_steady_height_after_a_front_that_gauge_height_wou
     run.experiment = {"wavemakers": [{"type": "irregular_piston"}]}
     with pytest.raises(MetricUnavailable, match="period"):
         steady.compute(run)
+
+
+# ---- the cache holds each point's own run -----------------------------------------------------------
+def test_a_foreign_run_file_under_a_points_key_is_not_reported_cached(tmp_path):
+    """A finished run file copied under another point's key (its name is all that matches) is not
+    reported as that point's: the point is pending again, with a log line and a note; the same with
+    the stamped key removed (the stored experiment alone gives it away); the point's own file stays
+    cached."""
+    import h5py
+
+    from sphframe.studies.sweep import run_point
+
+    s = spec(grid={"integrator.cfl": [0.2, 0.3]}, run=False, metrics=["steps"])
+    points = expand(s)
+    prepare(points, s, ROOT)
+    runs = tmp_path / "sw" / "runs"
+    own = runs / f"{points[0].key}.h5"
+    assert run_point(points[0].experiment.model_dump(mode="json"), str(own), 1)["status"] == "done"
+    with h5py.File(own, "r") as f:
+        assert f.attrs["sweep_key"] == points[0].key
+    foreign = runs / f"{points[1].key}.h5"
+    for unstamped in (False, True):
+        shutil.copy(own, foreign)
+        if unstamped:
+            with h5py.File(foreign, "a") as f:
+                del f.attrs["sweep_key"]
+        lines = []
+        result = run_sweep(s, tmp_path / "sw", log=lines.append)
+        assert [r["source"] for r in result.rows] == ["cached", ""], result.rows
+        assert result.rows[1]["status"] == "pending" and result.counts["cached"] == 1
+        why = "its stored experiment is not this point's" if unstamped else f"made for run key {points[0].key}"
+        assert why in result.rows[1]["notes"], result.rows[1]
+        assert any(f"point 1 (integrator.cfl=0.3): runs/{foreign.name} is not this point's run" in line
+                   and why in line for line in lines), lines
+        assert read_table(result.csv)[1]["status"] == "pending"
+
+
+def test_a_truncated_partial_run_is_discarded_and_run_again(tmp_path):
+    """A `.partial.h5` cut short (truncated: h5py's message names its "sblock") is not taken for a file
+    another run holds locked: it is discarded, the point runs from the start and says so, every time."""
+    import h5py
+
+    from sphframe.studies.sweep import run_point
+
+    data = prepare_one(TINY)
+    good = tmp_path / "a" / "k.h5"
+    assert run_point(data, str(good), 1)["status"] == "done"
+    (tmp_path / "b").mkdir()
+    partial = tmp_path / "b" / "k.partial.h5"
+    raw = good.read_bytes()
+    partial.write_bytes(raw[:len(raw) // 2])
+    with pytest.raises(OSError, match="sblock"):
+        h5py.File(partial, "r")
+    out = run_point(data, str(tmp_path / "b" / "k.h5"), 1)
+    assert out["status"] == "done", out
+    assert "k.partial.h5 is damaged (truncated?): discarded, the run started over" in out["notes"]
+    assert sorted(p.name for p in (tmp_path / "b").iterdir()) == ["k.h5", "k.xdmf"]
+    with h5py.File(tmp_path / "b" / "k.h5", "r") as f:
+        assert f.attrs["status"] == "completed"

@@ -11,7 +11,11 @@ family, computed from each finished run file).  ``run_sweep(spec, out)``:
    versions of sphframe, numba, numpy and of the plugins it uses, and a digest of the source of
    the code that decides what a run computes (``run_key``): the run file is ``<out>/runs/<key>.h5``;
 3. a point whose run file exists (status ``completed``, or ``failed`` -- a blow-up is deterministic
-   -- unless ``retry_failed``) is ``cached``: nothing runs, its metrics are read from the file;
+   -- unless ``retry_failed``) and is the point's own run (the experiment stored in it gives the
+   point's key again, and the key stamped into it when it finished is the point's) is ``cached``:
+   nothing runs, its metrics are read from the file.  A file name is not trusted: another run's
+   file under the point's key is not reported, the point runs again (a log line and the row's
+   notes say so) and its run replaces the file;
 4. the rest run on Dask (``run_point``, one run per worker at a time): a ``LocalCluster`` of
    ``workers`` processes with numba pinned to ``threads_per_worker`` threads before it loads, or the
    cluster at ``scheduler``.  A run writes ``<key>.partial.h5`` and renames it when it ends, so a
@@ -93,6 +97,7 @@ class Point:
     key: str = ""
     error: str = ""
     key_without_code: str = ""  # the key less the code digest (reuse_older_code)
+    note: str = ""  # what the sweep found of this point's run file (a foreign run replaced, ...)
 
     def label(self) -> str:
         return " ".join(f"{k}={v}" for k, v in self.values.items()) or "base"
@@ -270,10 +275,11 @@ def _input_digests(exp) -> dict:
 # ---- one run (on a worker) -----------------------------------------------------------------------
 def run_point(experiment: dict, path: str, threads: int, source: str | None = None) -> dict:
     """Run one validated experiment (as JSON) into ``path`` (written as ``.partial.h5``, renamed at
-    the end); returns ``{status, message}``.  ``source``: the experiment file it came from, against whose
+    the end, with its run key in the root attribute ``sweep_key``); returns ``{status, message, notes}``.  ``source``: the experiment file it came from, against whose
     folder relative paths in it (a signal_file) resolve, as in ``sphframe run``.  A ``.partial.h5`` left
     by a killed run resumes from its checkpoint when it has one (experiments with a ``checkpoint:``
-    section).  Runs on a Dask worker."""
+    section); one that is damaged (truncated) is discarded and the run starts over, which ``notes``
+    says.  Runs on a Dask worker."""
     import numba
 
     numba.set_num_threads(max(1, min(int(threads), numba.config.NUMBA_NUM_THREADS)))
@@ -290,33 +296,48 @@ def run_point(experiment: dict, path: str, threads: int, source: str | None = No
         return {"status": "invalid", "message": str(exc)}
     if source is not None:
         exp._source_path = Path(source)
-    resume = _resumable(exp, partial)
+    notes: list[str] = []
+    resume = _resumable(exp, partial, notes)
     try:
         sim = Simulation(exp, output_path=partial, overwrite=True)
     except ExperimentError as exc:
-        return {"status": "invalid", "message": str(exc)}
+        return {"status": "invalid", "message": str(exc), "notes": "; ".join(notes)}
     try:
         sim.run(resume=resume)
     except SimulationError:
         pass  # the file says what failed, where and when
     except Exception as exc:  # not a property of the point: nothing is cached, a rerun tries again
-        return {"status": "error", "message": f"{type(exc).__name__}: {exc}"}
+        return {"status": "error", "message": f"{type(exc).__name__}: {exc}", "notes": "; ".join(notes)}
+    _stamp(partial, final.stem)
     checkpoint_path(partial).unlink(missing_ok=True)
     os.replace(partial, final)
     xdmf_path(partial).unlink(missing_ok=True)
     write_xdmf(final)
-    return {"status": "done", "message": ""}
+    return {"status": "done", "message": "", "notes": "; ".join(notes)}
 
 
-def _resumable(exp, partial: Path) -> bool:
+def _stamp(path: Path, key: str) -> None:
+    """Store the run key in the finished run file (``sweep_key``), which the cache checks."""
+    import h5py
+
+    try:
+        with h5py.File(path, "a") as f:
+            f.attrs["sweep_key"] = key
+    except OSError:
+        pass  # (a full disk): the cache still checks the stored experiment
+
+
+def _resumable(exp, partial: Path, notes: list | None = None) -> bool:
     """Whether the run of ``partial`` (this point's own scratch file) continues from its checkpoint.
     A checkpoint written by an overwrite of ``partial`` (an attempt that found a stale partial file:
     it wrote ``partial.tmp-<pid>``) carries that file: it is moved into place first.  When nothing can
     be resumed, every scratch file of the point goes, so that the fresh attempt writes ``partial``
-    itself and its own checkpoints stay resumable after the next kill."""
+    itself and its own checkpoints stay resumable after the next kill.  A partial file that cannot be
+    opened (truncated) goes too, with a line in ``notes``; one another process holds locked stays."""
     import h5py
 
     from sphframe.run.checkpoint import ResumeError, check_resume, checkpoint_path
+    from sphframe.run.output import damage, is_locked
 
     ckpt = checkpoint_path(partial)
     leftovers = sorted(partial.parent.glob(partial.name + ".tmp-*"))
@@ -339,8 +360,10 @@ def _resumable(exp, partial: Path) -> bool:
             with h5py.File(partial, "r"):
                 pass
         except OSError as exc:
-            if "lock" in str(exc).lower():
+            if is_locked(exc):
                 return False  # a live run writes it (a duplicate attempt): leave its files alone
+            if notes is not None:
+                notes.append(f"{damage(partial.name, exc).split(':')[0]}: discarded, the run started over")
     for stale in (partial, ckpt, *partial.parent.glob(partial.name + ".tmp-*")):
         stale.unlink(missing_ok=True)
     return False
@@ -415,16 +438,22 @@ def _write_results(table: Path, rows: list[dict], columns: list[str]) -> None:
 
 
 def write_table(path: Path, rows: list[dict], columns: list[str]) -> None:
-    """Write the results CSV aside and rename it over the old one (never half a table)."""
+    """Write the results CSV aside and rename it over the old one (never half a table); a table that
+    cannot be written (a full disk, a folder in its place) is an OutputError naming it."""
+    from sphframe.run.output import OutputError
+
     tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: ("" if v is None else v) for k, v in r.items()})
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=columns, extrasaction="ignore")
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: ("" if v is None else v) for k, v in r.items()})
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except OSError as exc:
+        raise OutputError(f"cannot write the results table {path}: {exc.strerror or exc}") from None
 
 
 def _lock(out: Path):
@@ -508,6 +537,30 @@ def _is_cached(path: Path, retry_failed: bool) -> bool:
     return status == "completed" or (status == "failed" and not retry_failed)
 
 
+def _own_run(path: Path, p: Point, registry) -> str:
+    """Why the finished run file ``path`` (``runs/<p.key>.h5``) is not point ``p``'s run, or '' when
+    it is: the experiment stored in it, validated as the point's was (its signal files resolved as
+    the point's are), gives the point's run key again with :func:`run_key`, and the key the sweep
+    stamped into it (``sweep_key``, where it has one) is the point's.  A file name alone is never
+    trusted: a run file copied or renamed under another point's key is caught here."""
+    from sphframe.registry import get_registry
+    from sphframe.run.output import open_run
+
+    registry = registry or get_registry()
+    try:
+        with open_run(path) as f:
+            stored, stamp = f.attrs.get("experiment"), f.attrs.get("sweep_key")
+        exp = validate(json.loads(stored), f"run file {path.name}", registry)
+    except (OSError, TypeError, ValueError, ExperimentError):  # json's errors are ValueErrors
+        return "its stored experiment is missing or no longer valid"
+    if stamp is not None and str(stamp) != p.key:
+        return f"it was made for run key {stamp}"
+    exp._source_path = getattr(p.experiment, "_source_path", None)
+    if run_key(exp, registry) != p.key:
+        return "its stored experiment is not this point's"
+    return ""
+
+
 def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=print,
               quiet: bool = False, registry=None) -> SweepResult:
     """Run (or resume) a sweep into folder ``out``; see the module docstring."""
@@ -517,6 +570,11 @@ def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=
         runs.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise ExperimentError(f"--out {out}: cannot create the sweep folder ({exc.strerror})") from None
+    for name in ("results.csv", "sweep.json"):
+        if (out / name).is_dir():
+            raise ExperimentError(f"--out {out}: {out / name} is a folder, where the sweep writes its "
+                                  f"{'results table' if name.endswith('csv') else 'spec'}: move it away or give "
+                                  f"another --out")
     lock = _lock(out)
     try:
         from sphframe.registry import get_registry
@@ -558,15 +616,22 @@ def _execute(spec, points, metrics, out: Path, log, registry=None) -> SweepResul
     rows, todo = [], []
     for p in points:
         row = {"point": p.index, **p.values, "key": p.key}
+        own = runs / f"{p.key}.h5"
+        hit = p.experiment is not None and _is_cached(own, spec.retry_failed)
+        if hit and (foreign := _own_run(own, p, registry)):
+            hit = False
+            p.note = f"runs/{own.name} was not this point's run ({foreign}): not used, replaced by its own run"
+            log(f"  point {p.index} ({p.label()}): runs/{own.name} is not this point's run ({foreign}): "
+                f"not reported; the point runs again and its run replaces the file")
         if p.experiment is None:
             row.update(status="invalid", source="", message=p.error)
-        elif _is_cached(runs / f"{p.key}.h5", spec.retry_failed):
-            row.update(describe_run(runs / f"{p.key}.h5", metrics), source="cached")
+        elif hit:
+            row.update(describe_run(own, metrics), source="cached")
         elif p.key_without_code in older:
             row.update(describe_run(older[p.key_without_code], metrics), source="cached, older code",
                        key=older[p.key_without_code].stem)
         else:
-            row.update(status="pending", source="")
+            row.update(status="pending", source="", notes=p.note)
             todo.append(p)
         rows.append(row)
     _write_results(table, rows, columns)
@@ -602,6 +667,9 @@ def _run_on_dask(spec, todo, rows, metrics, runs: Path, log, save):
                     row.update(describe_run(runs / f"{p.key}.h5", metrics), source="ran")
                 else:
                     row.update(status=outcome["status"], message=outcome["message"], source="ran")
+                row["notes"] = "; ".join(filter(None, (p.note, outcome.get("notes"), row.get("notes"))))
+                if outcome.get("notes"):
+                    log(f"  point {p.index} ({p.label()}): {outcome['notes']}")
             done += 1
             save()
             eta = (time.perf_counter() - t0) / done * (len(futures) - done)
