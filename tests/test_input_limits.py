@@ -60,7 +60,7 @@ def write(tmp_path, text, name="exp.yaml"):
 def test_alias_bombs_are_refused_before_they_expand(tmp_path, capsys, where, text):
     err = refused(capsys, ["validate", write(tmp_path, text)], "exp.yaml", "cannot parse",
                   f"more than {MAX_VALUES:,} values", "aliases", within=5.0)
-    assert where in err or "anchors" in err
+    assert f"{where} holds more than" in err, err
 
 
 def test_aliases_within_the_limits_still_work(tmp_path, capsys):
@@ -242,3 +242,10 @@ def test_a_results_table_that_is_a_folder(tmp_path, capsys):
     (tmp_path / "sw" / "results.csv").mkdir(parents=True)
     refused(capsys, ["sweep", write(tmp_path, BASE), "--grid", "dx=0.02", "--out", tmp_path / "sw", "--cached-only"],
             "results.csv is a folder", "give another --out")
+
+
+def test_an_alias_bomb_in_set_is_refused_at_once(capsys):
+    flow = "[&a0 [1, 1, 1, 1, 1, 1, 1, 1, 1], " + ", ".join(
+        f"&a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, 10)) + "]"
+    refused(capsys, ["validate", ROOT / "examples" / "dam_break_2d.yaml", "--set", f"probes={flow}"], "--set probes",
+            f"more than {MAX_VALUES:,} values", "aliases")

@@ -164,7 +164,8 @@ def _check_graph(root) -> None:
     # name the top-level field that passes the limit, and mark where its value starts
     where, mark = "the file", root.start_mark
     if isinstance(root, yaml.MappingNode) and root.value:
-        key, value = max(root.value, key=lambda kv: (size if big else height)[id(kv[1])])
+        # the last of the largest: an alias bomb's use comes after the anchors it expands
+        key, value = max(reversed(root.value), key=lambda kv: (size if big else height)[id(kv[1])])
         where, mark = (key.value if isinstance(key, yaml.ScalarNode) else "a key"), value.start_mark
     aliased = " through its aliases (*name)" if len(size) < size[id(root)] or deep else ""
     if big:

@@ -265,6 +265,9 @@ def _input_digests(exp) -> dict:
         if not name:
             continue
         path = Path(name) if Path(name).is_absolute() or src is None else Path(src).parent / name
+        if not path.is_file():  # missing, a folder, or a FIFO (reading one would wait forever)
+            out[name] = "unreadable"  # the run itself says why, naming the file
+            continue
         try:
             out[name] = _file_digest([path])
         except OSError:
