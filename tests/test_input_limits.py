@@ -249,3 +249,21 @@ def test_an_alias_bomb_in_set_is_refused_at_once(capsys):
         f"&a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, 10)) + "]"
     refused(capsys, ["validate", ROOT / "examples" / "dam_break_2d.yaml", "--set", f"probes={flow}"], "--set probes",
             f"more than {MAX_VALUES:,} values", "aliases")
+
+
+def test_resume_in_a_read_only_folder_is_refused_before_the_file_is_touched(tmp_path, monkeypatch):
+    """(Through os.access, which this check uses: the suite may run as root, whom permissions do not stop.)"""
+    from test_bad_inputs import _run_file
+
+    import sphframe.run.output as output
+
+    run = _run_file(tmp_path / "run.h5")
+    before = run.read_bytes()
+    real = os.access
+    monkeypatch.setattr(output.os, "access", lambda p, mode: False if (p, mode) == (tmp_path, os.W_OK)
+                        else real(p, mode))
+    with pytest.raises(output.OutputError, match="its folder .* is read-only.*make the folder writable") as caught:
+        output.OutputWriter(run, resume=True)
+    assert "\n" not in str(caught.value) and run.read_bytes() == before
+    monkeypatch.setattr(output.os, "access", real)
+    output.OutputWriter(run, resume=True).f.close()  # a writable folder: reopened to append

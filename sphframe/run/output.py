@@ -172,6 +172,10 @@ class OutputWriter:
         self.n_snapshots = 0
         self._shape = None  # (dim, particles), once known
         if resume:
+            if not os.access(self.path.parent, os.W_OK):  # checked before the file is touched
+                raise OutputError(f"cannot resume {self.path}: its folder {self.path.parent} is read-only, and a "
+                                  f"run writes its checkpoints and viewer index (.xdmf) beside the file: make the "
+                                  f"folder writable, or copy the run file and its .ckpt.h5 to a writable folder")
             try:
                 self.f = h5py.File(self.path, "a")
             except OSError as exc:
