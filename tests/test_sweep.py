@@ -455,6 +455,12 @@ def test_a_foreign_run_file_under_a_points_key_is_not_reported_cached(tmp_path):
         assert any(f"point 1 (integrator.cfl=0.3): runs/{foreign.name} is not this point's run" in line
                    and why in line for line in lines), lines
         assert read_table(result.csv)[1]["status"] == "pending"
+    foreign.write_bytes(own.read_bytes()[:4096])  # a truncated file under the key: damaged, not cached
+    lines = []
+    result = run_sweep(s, tmp_path / "sw", log=lines.append)
+    assert [r["source"] for r in result.rows] == ["cached", ""] and result.rows[1]["status"] == "pending"
+    assert f"runs/{foreign.name} is damaged (truncated?): not used" in result.rows[1]["notes"], result.rows[1]
+    assert any(f"runs/{foreign.name} is damaged (truncated?): the point runs again" in line for line in lines), lines
 
 
 def test_a_truncated_partial_run_is_discarded_and_run_again(tmp_path):

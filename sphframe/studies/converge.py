@@ -20,7 +20,6 @@ Wall times leave out each run's first step (the one-off compilation of a new loo
 """
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -97,11 +96,11 @@ def assess(series: Series, tolerance: float, out: Path) -> dict:
 
 
 def write_csv(path: Path, rows: list[dict]) -> None:
-    columns = list(dict.fromkeys(k for r in rows for k in r))
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        w.writeheader()
-        w.writerows(rows)
+    """A table written aside and renamed into place; one that cannot be written (a folder in its
+    place, a full disk) is an OutputError naming it."""
+    from sphframe.studies.sweep import write_table
+
+    write_table(path, rows, list(dict.fromkeys(k for r in rows for k in r)))
 
 
 def run_convergence(spec, out: Path, tolerance: float = 0.05, base_dir=".", log=print, quiet=False):

@@ -111,11 +111,10 @@ def map_chart(path: Path, rows, axes: list[str], method: str):
 
 
 def _write(path: Path, rows: list[dict]):
-    columns = list(dict.fromkeys(k for r in rows for k in r))
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=columns)
-        w.writeheader()
-        w.writerows(rows)
+    """As sweep tables are: aside, then renamed into place; an OutputError naming it if it cannot be."""
+    from sphframe.studies.sweep import write_table
+
+    write_table(path, rows, list(dict.fromkeys(k for r in rows for k in r)))
 
 
 def _write_all(out: Path, rows, axes, accept):

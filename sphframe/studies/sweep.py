@@ -278,8 +278,9 @@ def _input_digests(exp) -> dict:
 # ---- one run (on a worker) -----------------------------------------------------------------------
 def run_point(experiment: dict, path: str, threads: int, source: str | None = None) -> dict:
     """Run one validated experiment (as JSON) into ``path`` (written as ``.partial.h5``, renamed at
-    the end, with its run key in the root attribute ``sweep_key``); returns ``{status, message, notes}``.  ``source``: the experiment file it came from, against whose
-    folder relative paths in it (a signal_file) resolve, as in ``sphframe run``.  A ``.partial.h5`` left
+    the end, with its run key in the root attribute ``sweep_key``); returns ``{status, message,
+    notes}``.  ``source``: the experiment file it came from, against whose folder relative paths in
+    it (a signal_file) resolve, as in ``sphframe run``.  A ``.partial.h5`` left
     by a killed run resumes from its checkpoint when it has one (experiments with a ``checkpoint:``
     section); one that is damaged (truncated) is discarded and the run starts over, which ``notes``
     says.  Runs on a Dask worker."""
@@ -564,6 +565,20 @@ def _own_run(path: Path, p: Point, registry) -> str:
     return ""
 
 
+def _damaged(path: Path) -> str:
+    """``runs/<name> is damaged (...)`` for a run file that exists but cannot be opened (truncated,
+    not HDF5), else '' (absent, readable, or held open by a live writer)."""
+    from sphframe.run.output import damage, is_locked, open_run
+
+    if not path.is_file():
+        return ""
+    try:
+        with open_run(path):
+            return ""
+    except OSError as exc:
+        return "" if is_locked(exc) else damage(f"runs/{path.name}", exc).split(":")[0]
+
+
 def run_sweep(spec: SweepSpec, out: str | Path, base_dir: str | Path = ".", log=print,
               quiet: bool = False, registry=None) -> SweepResult:
     """Run (or resume) a sweep into folder ``out``; see the module docstring."""
@@ -626,6 +641,9 @@ def _execute(spec, points, metrics, out: Path, log, registry=None) -> SweepResul
             p.note = f"runs/{own.name} was not this point's run ({foreign}): not used, replaced by its own run"
             log(f"  point {p.index} ({p.label()}): runs/{own.name} is not this point's run ({foreign}): "
                 f"not reported; the point runs again and its run replaces the file")
+        elif p.experiment is not None and not hit and (damaged := _damaged(own)):
+            p.note = f"{damaged}: not used, replaced by its own run"
+            log(f"  point {p.index} ({p.label()}): {damaged}: the point runs again and its run replaces the file")
         if p.experiment is None:
             row.update(status="invalid", source="", message=p.error)
         elif hit:
