@@ -236,6 +236,8 @@ def test_a_name_too_long_for_the_file_system(tmp_path, capsys):
     exp = write(tmp_path, BASE)
     refused(capsys, ["run", exp, "-o", tmp_path / f"{long}.h5"], "cannot create output file", "File name too long")
     refused(capsys, ["sweep", exp, "--grid", "dx=0.02", "--out", tmp_path / long], "--out", "File name too long")
+    for command in (["analyse"], ["render"], ["render", "--probes"]):
+        refused(capsys, [*command, tmp_path / f"{long}.h5"], "cannot read run file", "File name too long")
 
 
 def test_a_results_table_that_is_a_folder(tmp_path, capsys):

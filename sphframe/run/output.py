@@ -24,6 +24,7 @@ import datetime as _dt
 import errno
 import json
 import os
+import stat
 import uuid
 from contextlib import contextmanager
 from pathlib import Path
@@ -422,8 +423,14 @@ def reading(path, error: type[Exception] = OutputError):
     file: OSError, KeyError, ValueError, RuntimeError) are raised as ``error`` with one line naming
     the file; ``error`` and OutputError raised in the block pass through."""
     path = Path(path)
-    if not path.is_file():
-        what = "is a folder" if path.is_dir() else "does not exist"
+    try:
+        mode = os.stat(path).st_mode
+    except (FileNotFoundError, NotADirectoryError):
+        raise error(f"run file {path} does not exist") from None
+    except OSError as exc:  # a name too long for the file system, a loop of links, ...
+        raise error(f"cannot read run file {path}: {exc.strerror or exc}") from None
+    if not stat.S_ISREG(mode):
+        what = "is a folder" if stat.S_ISDIR(mode) else "is not a regular file"
         raise error(f"run file {path} {what}")
     try:
         f = open_run(path)
