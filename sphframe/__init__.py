@@ -24,7 +24,7 @@ __version__ = "0.1.0"
 
 _LAZY = {
     "Simulation": "run.simulation", "SimulationError": "run.simulation", "RunResult": "run.simulation",
-    "RunInterrupted": "run.simulation",
+    "RunInterrupted": "run.simulation", "Model": "run.model", "Callback": "run.callbacks",
     "load_experiment": "experiment.config", "make_experiment": "experiment.config", "experiment_model": "experiment.config",
     "ExperimentError": "errors", "Kernel": "interfaces", "Viscosity": "interfaces",
     "Boundary": "interfaces", "Wavemaker": "interfaces", "Integrator": "interfaces",

@@ -46,6 +46,7 @@ from sphframe.limits import StrictModel
 
 if TYPE_CHECKING:  # pragma: no cover
     from sphframe.core.context import BuildContext
+    from sphframe.run.model import Model
     from sphframe.run.simulation import Simulation
 
 
@@ -217,11 +218,11 @@ class Wavemaker(Plugin):
         in checkpoints."""
         return 0
 
-    def feedback_setup(self, sim: "Simulation", state: np.ndarray) -> None:
+    def feedback_setup(self, sim: "Model", state: np.ndarray) -> None:
         """Called once with the particles at rest (t = 0), before the first step and before a resumed
         run's checkpoint is loaded (which then overwrites ``state``)."""
 
-    def feedback(self, sim: "Simulation", state: np.ndarray) -> None:
+    def feedback(self, sim: "Model", state: np.ndarray) -> None:
         """Update ``state`` from the run at a step boundary (time ``sim.time``), before the integrator's
         step moves the paddle through it.  Per step, not per particle: heavy work in compiled calls."""
 
@@ -231,8 +232,9 @@ class Integrator(Plugin):
     """Advances the state by one (variable) time step.
 
     ``setup(sim)`` allocates the buffers it needs once; ``step(sim) -> dt`` advances ``sim.state`` by
-    one step from ``sim.time`` and returns the step used.  It calls the compiled pieces the
-    simulation offers: ``sim.compute_rates()`` (fills ``sim.rates``: ``acc``, ``drho``, and ``xsph``,
+    one step from ``sim.time`` and returns the step used; ``sim`` is the
+    :class:`~sphframe.run.model.Model` (what the step changes).  It calls the compiled pieces the
+    model offers: ``sim.compute_rates()`` (fills ``sim.rates``: ``acc``, ``drho``, and ``xsph``,
     the sum of the ``position`` terms, to be added to the advection velocity when
     ``sim.use_xsph``), ``sim.move_paddles(t)`` and its own update kernels.
     """
@@ -241,10 +243,10 @@ class Integrator(Plugin):
     evaluations_per_step: ClassVar[int] = 2
 
     @abc.abstractmethod
-    def setup(self, sim: "Simulation") -> None: ...
+    def setup(self, sim: "Model") -> None: ...
 
     @abc.abstractmethod
-    def step(self, sim: "Simulation") -> float: ...
+    def step(self, sim: "Model") -> float: ...
 
 
 # --------------------------------------------------------------------------------------------------
@@ -260,8 +262,10 @@ class Probe(Plugin):
     """Samples the state every ``interval`` seconds of simulated time and stores time series.
 
     ``columns`` names the recorded quantities; ``sample(sim)`` returns one row (a sequence of floats
-    of the same length); ``setup(sim)`` runs once before the first sample.  Subclass it in user code
-    and pass an instance to :class:`sphframe.Simulation` (``probes=[...]``) to record anything.
+    of the same length); ``setup(sim)`` runs once before the first sample.  ``sim`` is the
+    :class:`~sphframe.Simulation` (it forwards the model's attributes: ``sim.state``, ``sim.time``,
+    ...).  Subclass it in user code and pass an instance to :class:`sphframe.Simulation`
+    (``probes=[...]``) to record anything.
     """
 
     family = "probe"

@@ -18,6 +18,7 @@ from sphframe.interfaces import FieldSpec, PluginConfig, PrePass, Term, TermFunc
 from sphframe.run.output import read_snapshots
 from sphframe.core.particles import FLUID
 from sphframe.registry import build_registry
+from sphframe.run.model import Model
 from sphframe.run.simulation import Simulation
 
 DAM = ROOT / "examples" / "dam_break_2d.yaml"
@@ -112,8 +113,9 @@ def test_no_term_leaves_the_position_correction_out():
 
 
 # ---- a third-party term ----------------------------------------------------------------------------
-class _HandForce(Simulation):
-    """The same uniform force written by hand: added to the fluid's acceleration after the rates."""
+class _HandForce(Model):
+    """The same uniform force written by hand: added to the fluid's acceleration after the rates
+    (a Model subclass: the integrator calls the model's compute_rates)."""
 
     force = (0.0, 0.0)
 
@@ -134,11 +136,11 @@ def test_demo_body_force_term_equals_the_force_added_by_hand_bitwise(tmp_path, r
     force = (0.75, -0.5)
     runs = {}
     for name, overrides, cls in (
-            ("term", [f"terms=[{{type: body_force, acceleration: [{force[0]}, {force[1]}]}}]"], Simulation),
-            ("hand", [], _HandForce), ("none", [], Simulation)):
+            ("term", [f"terms=[{{type: body_force, acceleration: [{force[0]}, {force[1]}]}}]"], Model),
+            ("hand", [], _HandForce), ("none", [], Model)):
         path = tmp_path / f"{name}.h5"
         exp = load_experiment(DAM, TINY + overrides + [f"output.path={path}"])
-        sim = cls(exp)
+        sim = Simulation(cls(exp))
         if cls is _HandForce:
             sim.force = force
         runs[name] = _final_snapshot(sim, path)

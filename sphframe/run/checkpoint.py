@@ -5,12 +5,13 @@ the last one, so a kill at any moment leaves the previous checkpoint or the new 
 
 /            attrs: format, run_id (the run file's), experiment (JSON), file (the file the run
              wrote), n_snapshots and probe_rows (JSON: what the run file held at the checkpoint),
-             scalars (JSON: time, step_count, dt, evaluations, the lost and warnings tables, the
-             energy reference of the early warnings, the probe, snapshot
-             and checkpoint schedules, the Verlet list's bookkeeping, wall time so far)
+             scalars (JSON: the ``saved`` attributes of the model, the simulation and its callbacks:
+             time, step_count, dt, evaluations, the lost table, the Verlet list's bookkeeping; the
+             warnings table, wall time so far; the probe, snapshot and checkpoint schedules, the
+             energy reference of the early warnings)
 /state/      every per-particle array, in memory order (the order of the sums in the pair loop)
 /rates/      every rates array (the lagged SPS stress ``tau`` is read before it is recomputed)
-/sim/        the Verlet list: _nbr, _nnb, _pos_ref; the paddles' run-time state _paddle_state (AWAS)
+/sim/        the model's Verlet list: _nbr, _nnb, _pos_ref; the paddles' run-time state _paddle_state (AWAS)
 /integrator/, /probes/<name>/, /pumps/<name>/ (a flume's return pump)
              the numpy arrays of the object's ``__dict__`` as datasets (numpy scalars as 0-d
              datasets), its int/float/bool/str/None attributes as JSON in attrs ``scalars``
@@ -31,11 +32,8 @@ from sphframe.experiment.reference import without_references
 from sphframe.run.output import DiskFull, OutputError, free_bytes
 
 FORMAT = 1
-#: simulation attributes a checkpoint holds besides the particle and rates arrays
-SIM_ARRAYS = ("_nbr", "_nnb", "_pos_ref", "_paddle_state")  # _paddle_state: paddles' run-time state
-SIM_SCALARS = ("time", "step_count", "dt", "evaluations", "lost", "list_builds", "_list_valid", "_sorted_at",
-               "next_probe", "next_snap", "last_snap", "next_checkpoint", "_wall_before", "_first_step_wall",
-               "warnings", "_energy0", "_energy_budget")
+#: model attributes a checkpoint holds besides the particle and rates arrays (group /sim/)
+MODEL_ARRAYS = ("_nbr", "_nnb", "_pos_ref", "_paddle_state")  # _paddle_state: paddles' run-time state
 #: experiment fields a resume may change
 IGNORED = (("output", "path"), ("output", "overwrite"), ("checkpoint",))
 
@@ -87,17 +85,47 @@ def _write_group(group, arrays: dict, scalars: dict | None = None):
         group.attrs["scalars"] = json.dumps(scalars)
 
 
+# ---- the scalars: what the model, the simulation and its callbacks name in ``saved`` --------------
+def _scalar_owners(sim) -> list:
+    return [sim.model, sim, *sim.active_callbacks]
+
+
+def saved_scalars(sim) -> dict:
+    """{name: value} of every owner's ``saved`` attributes (a name saved twice is a programming error)."""
+    scalars = {}
+    for owner in _scalar_owners(sim):
+        for name in owner.saved:
+            if name in scalars:
+                raise ValueError(f"{type(owner).__name__}.saved: {name!r} is already saved by another part of the run")
+            scalars[name] = getattr(owner, name)
+    return scalars
+
+
+def restore_scalars(sim, scalars: dict, path):
+    """Set every owner's ``saved`` attributes from the checkpoint's ``scalars`` (ones no owner names,
+    a callback the resumed run does not have, are left)."""
+    for owner in _scalar_owners(sim):
+        for name in owner.saved:
+            if name not in scalars:
+                raise ResumeError(f"{path}: the checkpoint holds no {name!r} of {type(owner).__name__}: resume "
+                                  f"with the callbacks the run had")
+            setattr(owner, name, scalars[name])
+    sim.model.lost = [tuple(row) for row in sim.model.lost]
+    sim.warnings = [tuple(row) for row in sim.warnings]
+
+
 # ---- save and load -------------------------------------------------------------------------------
 def save(sim, path, writer) -> Path:
-    """Write the checkpoint of ``sim`` (at a step boundary) atomically to ``path``; ``writer`` is
-    its open output (flushed first, so the file holds every row the checkpoint counts)."""
+    """Write the checkpoint of the simulation ``sim`` (at a step boundary, while it runs) atomically
+    to ``path``; ``writer`` is its open output (flushed first, so the file holds every row the
+    checkpoint counts)."""
     path = Path(path)
     writer.flush()
     s = sim.state
     groups = {
         "state": ({name: getattr(s, name) for name in s.PER_PARTICLE}, None),
         "rates": ({f.name: getattr(sim.rates, f.name) for f in fields(sim.rates)}, None),
-        "sim": ({name: getattr(sim, name) for name in SIM_ARRAYS}, None),
+        "sim": ({name: getattr(sim.model, name) for name in MODEL_ARRAYS}, None),
         "integrator": _object_state(sim.integrator),
     }
     for p in sim.probes:
@@ -110,7 +138,7 @@ def save(sim, path, writer) -> Path:
     if free < need:
         raise DiskFull(f"disk full: the checkpoint needs {need / 1e6:.3g} MB, {max(free, 0) / 1e6:.3g} MB "
                        f"left for {path}")
-    scalars = {name: getattr(sim, name) for name in SIM_SCALARS}
+    scalars = saved_scalars(sim)
     tmp = path.with_name(path.name + ".tmp")
     try:
         with h5py.File(tmp, "w") as f:
@@ -138,7 +166,8 @@ def save(sim, path, writer) -> Path:
 
 
 def load(sim, path) -> dict:
-    """Restore ``sim`` (built from the same experiment, not yet run) from the checkpoint ``path``;
+    """Restore the simulation ``sim`` (built from the same experiment, its run's callbacks composed,
+    not yet started) from the checkpoint ``path``;
     returns what the run file held then: {run_id, n_snapshots, probe_rows}."""
     with h5py.File(path, "r") as f:
         if int(f.attrs.get("format", -1)) != FORMAT:
@@ -152,13 +181,10 @@ def load(sim, path) -> dict:
             getattr(s, name)[...] = data
         for fld in fields(sim.rates):
             getattr(sim.rates, fld.name)[...] = f["rates"][fld.name][()]
-        for name in SIM_ARRAYS:
+        for name in MODEL_ARRAYS:
             if name in f["sim"]:  # a checkpoint from before paddles had run-time state has none
-                setattr(sim, name, np.ascontiguousarray(f["sim"][name][()]))
-        for name, value in json.loads(f.attrs["scalars"]).items():
-            setattr(sim, name, value)
-        sim.lost = [tuple(row) for row in sim.lost]
-        sim.warnings = [tuple(row) for row in sim.warnings]
+                setattr(sim.model, name, np.ascontiguousarray(f["sim"][name][()]))
+        restore_scalars(sim, json.loads(f.attrs["scalars"]), path)
         _restore_object(sim.integrator, f["integrator"])
         saved = set(f["probes"]) if "probes" in f else set()
         names = {p.name for p in sim.probes}
