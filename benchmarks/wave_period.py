@@ -52,7 +52,7 @@ def main():
 
     sim = Timed(exp, output_path=Path("/tmp/wave_period_bench.h5"), overwrite=True)
     sim.sort_memory()
-    sim.integrator.step(sim)  # compile / load the loops
+    sim.integrator.step(sim.model)  # compile / load the loops
     sim.time, sim.step_count = 0.0, 0
     if t_start == 0.0:
         sim.mark = (time.perf_counter(), 0, 0.0, sim.list_builds)

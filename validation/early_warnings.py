@@ -25,14 +25,15 @@ def record(exp_path, overrides, out):
     """(status, message, rows) of one run; rows: (t, density, pair dx, n near wall, closest wall dx,
     energy growth) after every step."""
     from sphframe.experiment.config import load_experiment
+    from sphframe.run.callbacks import Callback
     from sphframe.run.simulation import Simulation, SimulationError
 
     rows = []
 
-    class Recorder(Simulation):
-        def watch(self):
-            r = self.read_monitor()
-            rows.append((self.time, r.density, r.pair, r.wall, r.wall_min, self.energy_growth(r)))
+    class Recorder(Callback):  # after the early-warning monitor (monitor_every=1): its energy reference is set
+        def after_step(self, sim):
+            r = sim.read_monitor()
+            rows.append((sim.time, r.density, r.pair, r.wall, r.wall_min, sim.energy_growth(r)))
 
     defaults = DEFAULTS
     if exp_path == "still_water":
@@ -44,7 +45,7 @@ def record(exp_path, overrides, out):
         exp_path.write_text(yaml.safe_dump(STILL_WATER))
         defaults = ["dx=0.03"] + DEFAULTS[1:]
     exp = load_experiment(exp_path, defaults + list(overrides) + [f"output.path={out}", "output.overwrite=true"])
-    sim = Recorder(exp)
+    sim = Simulation(exp, callbacks=[Recorder()])
     try:
         result = sim.run(warn=None)
         return result.status, result.message, rows

@@ -17,12 +17,13 @@ An exception raised by a callback ends the run as ``failed`` (``KeyboardInterrup
 restores (its schedule, say); they must be JSON-able (numbers, strings, lists) and unique among the
 run's callbacks.
 
-The built-in callbacks, composed by :meth:`Simulation.run` in this order, then the user's
-(``Simulation(exp, callbacks=[...])``) in theirs: :class:`EarlyWarnings` (with
-``stability.monitor_every``), :class:`StepHook` (``Simulation.on_step``), :class:`Checkpoints` (with a
-``checkpoint:`` section and an output file), :class:`SignalStop`, :class:`Progress` (with a
-``progress`` function), :class:`ProbeSampling`, :class:`Snapshots` (with ``output.snapshots`` and an
-output file).  A checkpoint therefore saves a step before its probes sample, and a resume samples them.
+:meth:`Simulation.run` composes, in this order: :class:`EarlyWarnings` (with
+``stability.monitor_every``), :class:`StepHook` (``Simulation.on_step``), the user's callbacks
+(``Simulation(exp, callbacks=[...])``, in their order), :class:`Checkpoints` (with a ``checkpoint:``
+section and an output file), :class:`SignalStop`, :class:`Progress` (with a ``progress`` function),
+:class:`ProbeSampling`, :class:`Snapshots` (with ``output.snapshots`` and an output file).  A
+checkpoint therefore holds what the user's callbacks did at its step, and is written before the probes
+of that time sample (a resume samples them).
 """
 from __future__ import annotations
 

@@ -110,9 +110,10 @@ def _ended_by(exc: BaseException, t: float) -> tuple[str, str]:
 class Simulation:
     """A model, its probes and the callbacks around its time loop (module docstring).
 
-    ``Simulation(experiment, probes=[MyProbe(...)], callbacks=[MyCallback()])`` builds everything;
-    ``run()`` integrates to ``experiment.time.end`` writing the HDF5 output.  Subclasses may override
-    :meth:`extra_probes` or :meth:`on_step` (called every step with the simulation; keep it cheap).
+    ``Simulation(experiment, probes=[MyProbe(...)], callbacks=[MyCallback()])`` builds everything
+    (``experiment`` may be a built :class:`Model`, whose registry is then used); ``run()`` integrates
+    to ``experiment.time.end`` writing the HDF5 output.  Subclasses may override :meth:`extra_probes`
+    or :meth:`on_step` (called every step with the simulation; keep it cheap).
     """
 
     #: scalar attributes a checkpoint saves and restores (JSON), besides the model's and the callbacks'
@@ -176,19 +177,19 @@ class Simulation:
     # ---- the callbacks -----------------------------------------------------------------------------
     def compose_callbacks(self, progress=None, progress_every: float = 2.0, write: bool = True,
                           warn=print_warning) -> list[Callback]:
-        """The built-in callbacks of a run (``sphframe.run.callbacks``), then the user's."""
+        """The callbacks of a run (``sphframe.run.callbacks``): the built-ins, the user's after
+        ``on_step`` (so that a checkpoint holds what they did at its step)."""
         exp = self.exp
-        built_in = [EarlyWarnings(warn)] if exp.stability.monitor_every else []
-        built_in.append(StepHook())
-        if write and exp.checkpoint is not None:
-            built_in.append(Checkpoints())
-        built_in.append(SignalStop())
+        before = [EarlyWarnings(warn)] if exp.stability.monitor_every else []
+        before.append(StepHook())
+        after = [Checkpoints()] if write and exp.checkpoint is not None else []
+        after.append(SignalStop())
         if progress is not None:
-            built_in.append(Progress(progress, progress_every))
-        built_in.append(ProbeSampling())
+            after.append(Progress(progress, progress_every))
+        after.append(ProbeSampling())
         if write and exp.output.snapshots:
-            built_in.append(Snapshots())
-        return built_in + self.callbacks
+            after.append(Snapshots())
+        return before + self.callbacks + after
 
     def callback(self, kind: type):
         """The run's callback of class ``kind``, or None."""
