@@ -48,12 +48,15 @@ def _probe(run, name, kind=None):
 # ---- run bookkeeping -------------------------------------------------------------------------------
 class WallTimeConfig(MetricConfig):
     type: Literal["wall_time"] = "wall_time"
-    exclude_first_step: bool = Field(False, description="leave out the first step, which holds the "
-                                     "one-off compilation of a new plugin combination (s)")
+    exclude_first_step: bool = Field(True, description="leave out the first step, which holds the one-off "
+                                     "compilation of a new plugin combination (its time is the metric "
+                                     "compile_time); false: the whole run")
 
 
 class WallTime(Metric):
-    """Wall-clock time of the run (s), as measured by the run itself."""
+    """Wall-clock time of the run without its first step (s): the first step holds the one-off
+    compilation of the loop (the metric compile_time), which would otherwise make the first run of a
+    plugin combination look slow; ``exclude_first_step: false`` counts the whole run."""
 
     type_name = "wall_time"
     Config = WallTimeConfig
@@ -62,6 +65,22 @@ class WallTime(Metric):
     def compute(self, run):
         wall = _attr(run, "wall_time")
         return wall - _attr(run, "first_step_wall") if self.config.exclude_first_step else wall
+
+
+class CompileTimeConfig(MetricConfig):
+    type: Literal["compile_time"] = "compile_time"
+
+
+class CompileTime(Metric):
+    """Wall-clock time of the run's first step (s): the compilation of its loop (seconds to a minute
+    for a new plugin combination, little when numba's cache holds it) and one step."""
+
+    type_name = "compile_time"
+    Config = CompileTimeConfig
+    unit = "s"
+
+    def compute(self, run):
+        return _attr(run, "first_step_wall")
 
 
 class LostConfig(MetricConfig):
@@ -370,7 +389,7 @@ DensityNoise = _variant(_Outcome, _OutcomeConfig, "density_noise", "Largest RMS 
                         "neighbourhood mean) / rho0 over the snapshots (-).", attribute="max_noise")
 
 
-METRICS = (WallTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, GaugeHarmonic, MaxPressure, FrontRms,
+METRICS = (WallTime, CompileTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, GaugeHarmonic, MaxPressure, FrontRms,
            HydrostaticError, Outcome, MinPairDistance, DensityNoise)
 
 

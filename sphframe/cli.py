@@ -247,7 +247,7 @@ def sweep_spec_from_args(args):
         raise ExperimentError(str(exc)) from None
     data["methods"] = {**data.get("methods", {}), **{m.name: m.overrides for m in methods}}
     data["metrics"] = list(data.get("metrics", [])) + [parse_metric(m) for m in args.metric]
-    for key in ("workers", "threads_per_worker", "scheduler"):
+    for key in ("workers", "threads_per_worker", "scheduler", "dashboard"):
         if getattr(args, key) is not None:
             data[key] = getattr(args, key)
     data["zip"] = data.get("zip", False) or args.zip
@@ -322,6 +322,8 @@ def _cluster_options(parser):
                         help="numba threads per run (default 1)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+    parser.add_argument("--dashboard", default=None, metavar="ADDRESS",
+                        help="local cluster: serve Dask's dashboard at ADDRESS (e.g. 127.0.0.1:8787); default none")
     parser.add_argument("--cached-only", action="store_true",
                         help="run nothing: report from the runs already in the folder (the rest stays pending)")
     parser.add_argument("--reuse-older-code", dest="reuse_older_code", action="store_true",

@@ -410,4 +410,4 @@ def _h_ticks(ax, hs):
     """One labelled tick per level (log axes otherwise crowd their minor labels)."""
     ax.set_xticks(hs, [f"{x:g}" for x in hs])
     ax.minorticks_off()
-    ax.set_xlabel("cell size h")
+    ax.set_xlabel("particle spacing dx (m)")

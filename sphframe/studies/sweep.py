@@ -74,6 +74,8 @@ class SweepSpec(BaseModel):
     threads_per_worker: int = Field(1, ge=1, le=1024, description="numba threads of each run (-)")
     scheduler: str | None = Field(None, description="address of a running Dask scheduler "
                                   "(tcp://host:8786) instead of a local cluster")
+    dashboard: str | None = Field(None, description="local cluster: serve Dask's dashboard at this address "
+                                  "(e.g. 127.0.0.1:8787); default none (no dashboard, no port taken)")
     retry_failed: bool = Field(False, description="run again the points whose cached run blew up")
     run: bool = Field(True, description="false: run nothing, report what the cache holds (the rest stays "
                       "pending)")
@@ -441,7 +443,7 @@ class _Cluster:
     """A Dask client on a LocalCluster (numba pinned in each worker before it loads) or on the
     scheduler at ``address``; a worker that dies is retried once."""
 
-    def __init__(self, workers: int, threads: int, address: str | None = None):
+    def __init__(self, workers: int, threads: int, address: str | None = None, dashboard: str | None = None):
         import logging
 
         import dask
@@ -452,9 +454,14 @@ class _Cluster:
             if address:
                 self.client = Client(address)
             else:
+                # without a dashboard the scheduler still serves HTTP (on 8787 by default, warning
+                # "port 8787 is already in use" into the progress when another cluster has it): on a
+                # free port then
+                http = ({"dashboard": True, "dashboard_address": dashboard} if dashboard else
+                        {"dashboard": False, "dashboard_address": "127.0.0.1:0"})
                 self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                            host="127.0.0.1", dashboard_address=None,
-                                            silence_logs=logging.ERROR,
+                                            host="127.0.0.1", dashboard_address=dashboard,
+                                            scheduler_kwargs=http, silence_logs=logging.ERROR,
                                             env={"NUMBA_NUM_THREADS": str(threads)})
                 self.client = Client(self.cluster)
 
@@ -587,7 +594,7 @@ def _execute(spec, points, metrics, out: Path, log, registry=None) -> SweepResul
 def _run_on_dask(spec, todo, rows, metrics, runs: Path, log, save):
     from distributed import as_completed
 
-    cluster = _Cluster(spec.workers, spec.threads_per_worker, spec.scheduler)
+    cluster = _Cluster(spec.workers, spec.threads_per_worker, spec.scheduler, spec.dashboard)
     try:
         slots = spec.workers if spec.scheduler is None else max(1, len(cluster.client.nthreads()))
         t0, done = time.perf_counter(), 0
