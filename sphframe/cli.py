@@ -181,8 +181,10 @@ def cmd_analyse(args) -> int:
         from sphframe.analysis.plots import plot_analysis
 
         pngs = plot_analysis(result, args.plot_dir)
+        from sphframe.run.output import shown_path
+
         for png in pngs:
-            print(f"figure: {png}")
+            print(f"figure: {shown_path(png)}")
         if not pngs:
             print("no figure: the run has no gauge, overtopping, front or energy probe")
     if args.json:
@@ -199,15 +201,16 @@ def cmd_render(args) -> int:
     from pathlib import Path
 
     from sphframe.analysis.render import plot_probes, render_run
+    from sphframe.run.output import shown_path
 
     out = Path(args.out) if args.out else Path(args.run).parent / f"{Path(args.run).stem}_frames"
     if args.probes:
         png = plot_probes(args.run, out / f"{Path(args.run).stem}_probes.png")
-        print(f"probe time series: {png}")
+        print(f"probe time series: {shown_path(png)}")
     if not args.probes or args.snapshots:
         files = render_run(args.run, out, field=args.field, every=args.every, xlim=args.xlim, ylim=args.ylim,
                            vmin=args.vmin, vmax=args.vmax, dpi=args.dpi)
-        print(f"{len(files)} {args.field} frames written to {out}")
+        print(f"{len(files)} {args.field} frames written to {shown_path(out)}")
     return 0
 
 
@@ -335,11 +338,18 @@ def _cluster_options(parser):
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="run an experiment file")
+    r = sub.add_parser("run", help="run an experiment file",
+                       description="Runs EXPERIMENT and writes its run file (HDF5).  Where the run file goes: "
+                       "a relative path given on the command line (-o, or --set output.path=) is taken from "
+                       "the working directory; one written in the experiment file (output.path), and the "
+                       "default <name>.h5, from the experiment file's folder.  Messages name the run file "
+                       "as you can paste it.")
     r.add_argument("experiment")
     r.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                   help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file)")
-    r.add_argument("--output", "-o", default=None, help="output HDF5 file (default from the experiment)")
+                   help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file; "
+                   "--set output.path=X is a path from the working directory, as -o is)")
+    r.add_argument("--output", "-o", default=None, help="output HDF5 file, from the working directory (default "
+                   "output.path, or <name>.h5, beside the experiment file)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing output file (when this run ends)")
     r.add_argument("--resume", action="store_true",
                    help="continue the run of the output file from its checkpoint (same experiment and --set)")

@@ -36,6 +36,47 @@ def _experiment(folder: Path, extra: str = "") -> Path:
     return path
 
 
+# ---- paths -------------------------------------------------------------------------------------
+def test_a_command_line_path_is_from_the_working_directory_a_file_path_from_the_file(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    exp_file = _experiment(tmp_path / "cases", "output: {path: from_file.h5}\n")
+    for given in (Path("cases/exp.yaml"), exp_file):  # relative or absolute: the same pasteable path
+        assert output_path_of(load_experiment(given)) == Path("cases/from_file.h5")
+        # --set output.path= and -o are command-line paths: from the working directory
+        assert output_path_of(load_experiment(given, ["output.path=out/run.h5"])) == Path("out/run.h5")
+        assert output_path_of(load_experiment(given, ["output={path: run.h5}"])) == Path("run.h5")
+        assert output_path_of(load_experiment(given), "o.h5") == Path("o.h5")
+        assert output_path_of(load_experiment(given), tmp_path / "o.h5") == Path("o.h5")
+    # the default <name>.h5 beside the experiment file
+    assert output_path_of(load_experiment(_experiment(tmp_path / "other"))) == Path("other/tiny.h5")
+
+
+def test_a_run_file_outside_the_working_directory_is_named_by_its_absolute_path(tmp_path, monkeypatch):
+    (tmp_path / "work").mkdir()
+    monkeypatch.chdir(tmp_path / "work")
+    exp = load_experiment(_experiment(tmp_path / "cases"))
+    assert output_path_of(exp) == tmp_path / "cases" / "tiny.h5"
+    assert output_path_of(exp, "../cases/x.h5") == tmp_path / "cases" / "x.h5"
+
+
+def test_run_names_the_run_file_as_it_can_be_pasted(tmp_path, monkeypatch, capsys):
+    """The refusal to replace a run file names it relative to the working directory, where
+    --set output.path= put it (not beside the experiment)."""
+    monkeypatch.chdir(tmp_path)
+    exp_file = _experiment(tmp_path / "cases")
+    (tmp_path / "mine.h5").write_bytes(b"")
+    assert main(["run", str(exp_file), "--set", "output.path=mine.h5", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "output file mine.h5 already exists" in err and "Traceback" not in err
+
+
+def test_run_help_says_where_relative_paths_start(capsys):
+    with pytest.raises(SystemExit):
+        main(["run", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "from the working directory" in text and "from the experiment file's folder" in text
+
+
 # ---- metrics -----------------------------------------------------------------------------------
 def test_wall_time_leaves_out_the_compiling_first_step():
     from sphframe_plugins.metrics import CompileTime, WallTime

@@ -98,7 +98,9 @@ class Relaxation(_Model):
 
 class Output(_Model):
     path: str | None = Field(None, description="HDF5 output file; default '<name>.h5' next to the "
-                             "experiment file")
+                             "experiment file.  A relative path written in the file is taken from the "
+                             "experiment file's folder; given on the command line (--set output.path=), "
+                             "from the working directory, as -o is")
 
     @field_validator("path")
     @classmethod
@@ -250,6 +252,7 @@ class ExperimentBase(_Model):
     """Cross-field checks shared by every experiment model."""
 
     _source_path: Path | None = PrivateAttr(None)
+    _output_from_command_line: bool = PrivateAttr(False)
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -523,6 +526,9 @@ def load_experiment(path: str | Path, overrides: list[str] | tuple = (), registr
         apply_override(data, assignment)
     exp = validate(data, str(path), registry)
     exp._source_path = Path(path)
+    # an output path given with --set is a command-line path: relative to the working directory
+    exp._output_from_command_line = any(a.split("=", 1)[0].strip().rstrip("+") in ("output", "output.path")
+                                        for a in overrides)
     return exp
 
 

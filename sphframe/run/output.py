@@ -37,6 +37,16 @@ class OutputError(RuntimeError):
     """The output file cannot be written or a run file cannot be read; the message says why."""
 
 
+def shown_path(path) -> Path:
+    """``path`` as a user can paste it: relative to the working directory when it lies under it,
+    else absolute (``..`` folded, symlinks kept)."""
+    a = Path(os.path.abspath(path))
+    try:
+        return a.relative_to(os.getcwd())
+    except ValueError:
+        return a
+
+
 def _one_line(exc) -> str:
     """An OSError's reason on one line (h5py's messages span lines and repeat the file name)."""
     if isinstance(exc, OSError) and exc.errno:

@@ -37,7 +37,7 @@ from sphframe.limits import MAX_CELLS, check_sampling
 from sphframe.run.monitor import Monitor, advice, crossed_levels
 from sphframe.core.neighbours import REACH, CellGrid, Permuter, bin_particles, build_neighbour_list, max_displacement2
 from sphframe.run.checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
-from sphframe.run.output import DiskFull, OutputError, OutputWriter, versions
+from sphframe.run.output import DiskFull, OutputError, OutputWriter, shown_path, versions
 from sphframe.core.particles import FLUID, KIND_NAMES, LOST
 from sphframe.run.pump import PumpRecord, ReturnPump
 from sphframe.registry import PluginError, get_registry, plugin_code
@@ -161,15 +161,17 @@ def _make_mover(kinematics, group_id: int, dim: int, with_state: bool = False):
 
 
 def output_path_of(exp, output_path=None) -> Path:
-    """The run file of ``exp``: ``output_path``, else ``output.path``, else ``<name>.h5`` (relative
-    paths from the experiment file's folder)."""
+    """The run file of ``exp``: ``output_path``, else ``output.path``, else ``<name>.h5``.  A relative
+    path given on the command line (``output_path``, ``-o``, ``--set output.path=``) is taken from the
+    working directory, one written in the experiment file (and the default) from that file's folder;
+    returned as a user can paste it (:func:`sphframe.run.output.shown_path`)."""
     if output_path is not None:
-        return Path(output_path)
+        return shown_path(output_path)
     p = Path(exp.output.path) if exp.output.path else Path(f"{exp.name}.h5")
     src = getattr(exp, "_source_path", None)
-    if not p.is_absolute() and src is not None:
+    if not p.is_absolute() and src is not None and not getattr(exp, "_output_from_command_line", False):
         p = Path(src).parent / p
-    return p
+    return shown_path(p)
 
 
 def _instantiate(registry, family, config):
