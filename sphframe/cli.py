@@ -20,13 +20,25 @@ from sphframe.studies.sweep import fmt_duration as _fmt_time
 from sphframe.experiment.presets import PRESETS
 
 
+def progress_line(info) -> str:
+    """One progress line.  The first step holds the loop's compilation: until a few steps after it the
+    line says so instead of a rate and an ETA that would count it (Simulation._progress_info)."""
+    line = f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | steps {info['steps']}"
+    rate, eta = info["particle_steps_per_s"], info["eta"]
+    if info.get("compiling"):
+        line += " | ETA --"
+    elif rate != rate or eta != eta:
+        line += f" | first step {info['compile_wall']:.1f} s (compiling) | ETA after a few more steps"
+    else:
+        line += f" | {rate / 1e6:.2f} M particle-steps/s | ETA {_fmt_time(eta)}"
+    if info.get("lost"):
+        line += f" | {info['lost']} lost"
+    return line
+
+
 def _progress_printer(stream):
     def show(info):
-        line = (f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | "
-                f"steps {info['steps']} | {info['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s | "
-                f"ETA {_fmt_time(info['eta'])}")
-        if info.get("lost"):
-            line += f" | {info['lost']} lost"
+        line = progress_line(info)
         stream.write("\r" + line if stream.isatty() else line + "\n")
         stream.flush()
 
@@ -75,6 +87,8 @@ def cmd_run(args) -> int:
     print(f"{exp.name}: {s.n} particles ({s.count(0)} fluid), dx = {exp.dx} m, h = {sim.ctx.h:.4g} m, "
           f"c0 = {sim.ctx.c0:.4g} m/s; {exp.kernel.type} / {exp.viscosity.type} / {exp.boundary.type} / "
           f"{exp.integrator.type}; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
+    if not args.quiet:
+        print("first step: compiling the time loop (up to a minute; quick when numba's cache holds these plugins)", flush=True)
     try:
         result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
                          progress_every=args.progress_every, resume=args.resume, warn=_warning_printer())

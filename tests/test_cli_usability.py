@@ -77,6 +77,43 @@ def test_run_help_says_where_relative_paths_start(capsys):
     assert "from the working directory" in text and "from the experiment file's folder" in text
 
 
+# ---- progress --------------------------------------------------------------------------------
+def _progress_at(monkeypatch, now, step_count, time, first_step_wall, mark=(0.0005, 1)):
+    monkeypatch.setattr(simulation_module._time, "perf_counter", lambda: now)
+    fake = SimpleNamespace(_t0=0.0, _session=(0.0, 0), _first_step_wall=first_step_wall, _first_step_mark=mark,
+                           time=time, step_count=step_count, dt=5e-4, lost=[], state=SimpleNamespace(n=1000),
+                           exp=SimpleNamespace(time=SimpleNamespace(end=10.0)), ETA_AFTER=Simulation.ETA_AFTER)
+    return Simulation._progress_info(fake)
+
+
+def test_no_eta_until_steps_past_the_compiling_first_step(monkeypatch):
+    from sphframe.cli import progress_line
+
+    # the first step took 30 s (the loop's compilation): right after it, no rate and no ETA
+    info = _progress_at(monkeypatch, now=30.0, step_count=1, time=0.0005, first_step_wall=30.0)
+    assert info["eta"] != info["eta"] and not info["compiling"]
+    line = progress_line(info)
+    assert "compiling" in line and "first step 30.0 s" in line and "M particle-steps/s" not in line
+    # 2 s later, 1000 more steps took the run from 0.0005 to 1.0005 s: the ETA is that rate's, 18 s
+    # for the 9 s left (the whole wall time would have said 32 / 1.0005 * 9 = 288 s)
+    info = _progress_at(monkeypatch, now=32.0, step_count=1001, time=1.0005, first_step_wall=30.0)
+    assert info["eta"] == pytest.approx(2.0 / 1.0 * 8.9995)
+    assert info["particle_steps_per_s"] == pytest.approx(1000 * 1000 / 2.0)
+    assert "ETA 00:18" in progress_line(info) and "0.50 M particle-steps/s" in progress_line(info)
+    # before the first step: nothing measured
+    info = _progress_at(monkeypatch, now=5.0, step_count=0, time=0.0, first_step_wall=float("nan"), mark=None)
+    assert info["compiling"] and "ETA --" in progress_line(info)
+
+
+def test_a_real_run_records_the_first_step_and_then_gives_an_eta(tmp_path):
+    exp = load_experiment(_experiment(tmp_path), ["time.end=0.004"])
+    seen = []
+    Simulation(exp, output_path=tmp_path / "r.h5").run(progress=seen.append, progress_every=0.0)
+    first = seen[0]
+    assert first["steps"] == 1 and first["eta"] != first["eta"] and first["compile_wall"] > 0
+    assert all(i["eta"] != i["eta"] for i in seen if i["steps"] < 1 + Simulation.ETA_AFTER)
+
+
 # ---- metrics -----------------------------------------------------------------------------------
 def test_wall_time_leaves_out_the_compiling_first_step():
     from sphframe_plugins.metrics import CompileTime, WallTime

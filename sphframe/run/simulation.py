@@ -760,6 +760,7 @@ class Simulation:
         self.step_count += 1
         if self._first_step_wall != self._first_step_wall:
             self._first_step_wall = _time.perf_counter() - self._t0
+            self._first_step_mark = (self.time, self.step_count)
         if self.time < exp.relaxation.duration:
             damp_velocities(self.state.vel, self.state.kind, math.exp(-self.dt / self._relax_tau))
         if exp.shepard_every and self.step_count % exp.shepard_every == 0:
@@ -851,11 +852,21 @@ class Simulation:
             checkpoint_path(w.path).unlink(missing_ok=True)  # nothing is left to resume
 
     def _progress_info(self):
+        """What the progress display shows.  The first step of a run (of a resumed one too) holds the
+        compilation of its loop, so the rate and the ETA count from the end of that step, once
+        ``ETA_AFTER`` steps and 1 s of wall time have passed since (NaN before: ``compiling`` is True
+        until the first step is done, ``compile_wall`` its wall time, s)."""
         wall = _time.perf_counter() - self._t0  # of this session (a resumed run starts a new one)
-        t0, steps0 = self._session
-        done = self.time - t0
-        remaining = self.exp.time.end - self.time
-        eta = wall / done * remaining if done > 0 else float("nan")
-        rate = self.state.n * (self.step_count - steps0) / wall if wall > 0 else 0.0
+        first = self._first_step_wall
+        eta = rate = math.nan
+        if first == first:
+            t_mark, steps_mark = self._first_step_mark
+            since, steps = wall - first, self.step_count - steps_mark
+            if steps >= self.ETA_AFTER and since >= 1.0 and self.time > t_mark:
+                eta = since / (self.time - t_mark) * max(self.exp.time.end - self.time, 0.0)
+                rate = self.state.n * steps / since
         return dict(time=self.time, end=self.exp.time.end, dt=self.dt, steps=self.step_count,
-                    particle_steps_per_s=rate, eta=eta, wall=wall, lost=len(self.lost))
+                    particle_steps_per_s=rate, eta=eta, wall=wall, lost=len(self.lost),
+                    compiling=first != first, compile_wall=first)
+
+    ETA_AFTER = 2  # steps after the first one before the progress display gives a rate and an ETA
