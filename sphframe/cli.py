@@ -128,7 +128,64 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def _choices(annotation) -> list:
+    """The values a field's annotation allows by name: its Literal values and Enum members (through
+    Optional, unions, lists and Annotated)."""
+    import enum
+    from typing import Literal, get_args, get_origin
+
+    if get_origin(annotation) is Literal:
+        return list(get_args(annotation))
+    if isinstance(annotation, type) and issubclass(annotation, enum.Enum):
+        return [m.value for m in annotation]
+    return [c for a in get_args(annotation) for c in _choices(a)]
+
+
+def _models_in(annotation) -> list:
+    """The pydantic models a field holds (itself, list items, members of a union)."""
+    from typing import get_args
+
+    from pydantic import BaseModel
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for a in get_args(annotation) for m in _models_in(a)]
+
+
+def _type_name(model) -> str | None:
+    field = model.model_fields.get("type")
+    return field.default if field is not None and isinstance(field.default, str) else None
+
+
+def _print_fields(model, indent: int, seen: set) -> None:
+    """A model's fields, one line each (description, choices, default), then the models its fields
+    hold (a flume's segments and pump, a probe's reference), indented under the field."""
+    pad = " " * indent
+    nested = []
+    for name, field in model.model_fields.items():
+        if name == "type":
+            continue
+        default = "required" if field.is_required() else f"default {field.get_default(call_default_factory=True)!r}"
+        choices = [c for c in _choices(field.annotation) if c is not None]
+        one_of = f" (one of: {', '.join(str(c) for c in choices)})" if choices else ""
+        print(f"{pad}- {name}: {field.description or ''}{one_of} [{default}]")
+        models = [m for m in _models_in(field.annotation) if m not in seen]
+        if models:
+            nested.append((name, models))
+    for name, models in nested:
+        for m in models:
+            seen.add(m)
+            kind = _type_name(m)
+            head = f"{name}: type {kind}" if kind else f"{name}:"
+            doc = " ".join((m.__doc__ or "").strip().split("\n\n")[0].split())
+            print(f"{pad}  {head}" + (f" -- {doc}" if doc and kind else ""))
+            _print_fields(m, indent + 4, seen)
+
+
 def cmd_plugins(args) -> int:
+    from typing import get_args
+
+    from sphframe.experiment.config import SceneItem
     from sphframe.registry import get_registry
 
     reg = get_registry()
@@ -137,11 +194,15 @@ def cmd_plugins(args) -> int:
         doc = info.cls.describe()
         if doc:
             print(textwrap.indent(textwrap.fill(doc, 90), " " * 14))
-        for name, field in info.cls.Config.model_fields.items():
-            if name == "type":
-                continue
-            default = "required" if field.is_required() else f"default {field.get_default(call_default_factory=True)!r}"
-            print(f"{'':14}- {name}: {field.description or ''} [{default}]")
+        _print_fields(info.cls.Config, 14, set())
+    union = get_args(SceneItem)[0]
+    print("\nscene primitives (the items of `scene:`, chosen by `type:`):")
+    for model in get_args(union):
+        print(f"{'scene':<11} {_type_name(model):<20} ({model.__module__})")
+        doc = " ".join((model.__doc__ or "").strip().split("\n\n")[0].split())
+        if doc:
+            print(textwrap.indent(textwrap.fill(doc, 90), " " * 14))
+        _print_fields(model, 14, set())
     if reg.problems:
         print("\nproblems:")
         for p in reg.problems:
@@ -539,7 +600,17 @@ def main(argv=None) -> int:
 
     args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return status
+    except BrokenPipeError:
+        # the reader of stdout went away (`sphframe plugins | head`): stop quietly; stdout goes to
+        # /dev/null so that the interpreter's last flush does not complain either
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except (ExperimentError, OutputError, RunAnalysisError, RenderError, PlotError) as exc:
         if getattr(args, "debug", False):
             traceback.print_exc()

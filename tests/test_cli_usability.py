@@ -114,6 +114,37 @@ def test_a_real_run_records_the_first_step_and_then_gives_an_eta(tmp_path):
     assert all(i["eta"] != i["eta"] for i in seen if i["steps"] < 1 + Simulation.ETA_AFTER)
 
 
+# ---- a closed pipe -----------------------------------------------------------------------------
+@pytest.mark.parametrize("command", [["plugins"], ["schema"]])
+def test_a_reader_that_goes_away_ends_the_command_quietly(command):
+    """`sphframe plugins | head`: the reader closes the pipe before the command has written."""
+    env = {**os.environ, "PYTHONUNBUFFERED": "0"}
+    proc = subprocess.Popen([sys.executable, "-m", "sphframe.cli", *command], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, env=env)
+    proc.stdout.close()  # before the first line: the first write meets a closed pipe
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 0, err
+    assert err == "", err
+
+
+# ---- sphframe plugins --------------------------------------------------------------------------
+def test_plugins_lists_the_scene_primitives_and_the_choices_of_fields(capsys):
+    from typing import get_args
+
+    from sphframe.experiment.config import SceneItem
+    from sphframe.experiment.flume import Segment
+
+    assert main(["plugins"]) == 0
+    out = capsys.readouterr().out
+    for model in get_args(get_args(SceneItem)[0]):  # every primitive, from the models
+        assert f"scene       {model.model_fields['type'].default}" in out
+    for model in get_args(get_args(Segment)[0]):  # the flume's segments with their fields
+        assert f"segments: type {model.model_fields['type'].default}" in out
+    assert "- to_freeboard:" in out and "- intake:" in out  # a segment's field, the pump's
+    # a Literal field's choices: the spectra of the irregular wavemakers, the pump's placement
+    assert "(one of: jonswap, pierson_moskowitz)" in out and "(one of: lowest, in_turn)" in out
+
+
 # ---- metrics -----------------------------------------------------------------------------------
 def test_wall_time_leaves_out_the_compiling_first_step():
     from sphframe_plugins.metrics import CompileTime, WallTime
