@@ -25,12 +25,14 @@ def progress_line(info) -> str:
     line says so instead of a rate and an ETA that would count it (Simulation._progress_info)."""
     line = f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | steps {info['steps']}"
     rate, eta = info["particle_steps_per_s"], info["eta"]
-    if info.get("compiling"):
+    if rate == rate:
+        line += f" | {rate / 1e6:.2f} M particle-steps/s"
+    if eta == eta:
+        line += f" | ETA {_fmt_time(eta)}"
+    elif info.get("compiling"):
         line += " | ETA --"
-    elif rate != rate or eta != eta:
-        line += f" | first step {info['compile_wall']:.1f} s (compiling) | ETA after a few more steps"
     else:
-        line += f" | {rate / 1e6:.2f} M particle-steps/s | ETA {_fmt_time(eta)}"
+        line += f" | first step {info['compile_wall']:.1f} s (compiling) | ETA after a few more steps"
     if info.get("lost"):
         line += f" | {info['lost']} lost"
     return line
@@ -88,7 +90,8 @@ def cmd_run(args) -> int:
           f"c0 = {sim.ctx.c0:.4g} m/s; {exp.kernel.type} / {exp.viscosity.type} / {exp.boundary.type} / "
           f"{exp.integrator.type}; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
     if not args.quiet:
-        print("first step: compiling the time loop (up to a minute; quick when numba's cache holds these plugins)", flush=True)
+        print("first step: compiling the time loop (up to a minute; quick when numba's cache holds these "
+              "plugins)", flush=True)
     try:
         result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
                          progress_every=args.progress_every, resume=args.resume, warn=_warning_printer())

@@ -80,7 +80,7 @@ def test_run_help_says_where_relative_paths_start(capsys):
 # ---- progress --------------------------------------------------------------------------------
 def _progress_at(monkeypatch, now, step_count, time, first_step_wall, mark=(0.0005, 1)):
     monkeypatch.setattr(simulation_module._time, "perf_counter", lambda: now)
-    fake = SimpleNamespace(_t0=0.0, _session=(0.0, 0), _first_step_wall=first_step_wall, _first_step_mark=mark,
+    fake = SimpleNamespace(_t0=0.0, _first_step_wall=first_step_wall, _first_step_mark=mark,
                            time=time, step_count=step_count, dt=5e-4, lost=[], state=SimpleNamespace(n=1000),
                            exp=SimpleNamespace(time=SimpleNamespace(end=10.0)), ETA_AFTER=Simulation.ETA_AFTER)
     return Simulation._progress_info(fake)
@@ -103,6 +103,9 @@ def test_no_eta_until_steps_past_the_compiling_first_step(monkeypatch):
     # before the first step: nothing measured
     info = _progress_at(monkeypatch, now=5.0, step_count=0, time=0.0, first_step_wall=float("nan"), mark=None)
     assert info["compiling"] and "ETA --" in progress_line(info)
+    # at the end nothing is left, however short the run was
+    info = _progress_at(monkeypatch, now=30.5, step_count=3, time=10.0, first_step_wall=30.0)
+    assert info["eta"] == 0.0 and "ETA 00:00" in progress_line(info) and "compiling" not in progress_line(info)
 
 
 def test_a_real_run_records_the_first_step_and_then_gives_an_eta(tmp_path):
@@ -111,7 +114,8 @@ def test_a_real_run_records_the_first_step_and_then_gives_an_eta(tmp_path):
     Simulation(exp, output_path=tmp_path / "r.h5").run(progress=seen.append, progress_every=0.0)
     first = seen[0]
     assert first["steps"] == 1 and first["eta"] != first["eta"] and first["compile_wall"] > 0
-    assert all(i["eta"] != i["eta"] for i in seen if i["steps"] < 1 + Simulation.ETA_AFTER)
+    assert all(i["eta"] != i["eta"] for i in seen[:-1] if i["steps"] < 1 + Simulation.ETA_AFTER)
+    assert seen[-1]["time"] >= 0.004 - 1e-12 and seen[-1]["eta"] == 0.0
 
 
 # ---- a closed pipe -----------------------------------------------------------------------------

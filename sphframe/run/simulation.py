@@ -704,7 +704,6 @@ class Simulation:
             self.next_checkpoint = self.time + (c.interval if c is not None and c.interval else 0.0)
             if exp.stability.monitor_every:
                 self._start_monitor()
-        self._session = (self.time, self.step_count)
         self._relax_tau = exp.relaxation.time_scale or max(exp.relaxation.duration, 1e-30) / 10.0
 
     def _loop(self, progress, progress_every):
@@ -854,8 +853,8 @@ class Simulation:
     def _progress_info(self):
         """What the progress display shows.  The first step of a run (of a resumed one too) holds the
         compilation of its loop, so the rate and the ETA count from the end of that step, once
-        ``ETA_AFTER`` steps and 1 s of wall time have passed since (NaN before: ``compiling`` is True
-        until the first step is done, ``compile_wall`` its wall time, s)."""
+        ``ETA_AFTER`` steps and 1 s of wall time have passed since (NaN before; 0 at the end).  ``compiling``
+        is True until the first step is done, ``compile_wall`` is its wall time (s)."""
         wall = _time.perf_counter() - self._t0  # of this session (a resumed run starts a new one)
         first = self._first_step_wall
         eta = rate = math.nan
@@ -865,6 +864,8 @@ class Simulation:
             if steps >= self.ETA_AFTER and since >= 1.0 and self.time > t_mark:
                 eta = since / (self.time - t_mark) * max(self.exp.time.end - self.time, 0.0)
                 rate = self.state.n * steps / since
+        if self.time >= self.exp.time.end - 1e-12:
+            eta = 0.0  # the end: nothing left, however short the run
         return dict(time=self.time, end=self.exp.time.end, dt=self.dt, steps=self.step_count,
                     particle_steps_per_s=rate, eta=eta, wall=wall, lost=len(self.lost),
                     compiling=first != first, compile_wall=first)
