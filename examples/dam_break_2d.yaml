@@ -5,6 +5,12 @@
 # docs/figures/dam_break_front.png and validation/results/dam_break_front.csv):
 #   sphframe run examples/dam_break_2d.yaml
 #   python validation/dam_break.py --resolutions 40 --configs paper
+# Quick look: the file as it is (L/dx = 40, 3,200 fluid particles, 0.4 s) is the full run, 15,758 steps
+# in 299 s on one thread (measured 2026-12-24 on the shared 2-core machine, load average 5-7 with tests
+# beside it):
+#   NUMBA_NUM_THREADS=1 sphframe run examples/dam_break_2d.yaml
+# (docs/validation.md, "Dam break": the paper's physics at L/dx = 40 ran to t = 0.27 s in 54 s on one
+# thread, the other core busy.)
 name: dam_break_2d
 dx: 0.00365            # m  (L/dx = 40)
 sound_speed_coefficient: 20   # c0 = 20 sqrt(g * 0.292 m) = 33.9 m/s

@@ -25,8 +25,17 @@
 #      --set "probes.1.reference.source=Didier & Neves (2010) Table 2, configuration 4"
 #
 # Resolution: dx = 0.05 m is the paper's (about 19,400 fluid particles, 0.7 h per wave period on one
-# 2008 core).  For a quick look use --set dx=0.1 (about 4,900 fluid particles, ~8x cheaper); the
-# overtopping volumes then are only indicative (the paper saw dx sensitivity in configuration 2).
+# 2008 core).
+# Quick look: dx = 0.2 m (1,191 fluid particles), the whole 50 s, in 502 s (8.4 min) on one thread
+# (measured 2026-12-24 with this file's settings, on the shared 2-core machine, load average 1.7 rising
+# to 7.3 with tests beside it).  The first overtopping comes at t = 30.3 s and 4 whole waves follow it
+# (mu = 18.9e-3 over waves 2-4: only indicative, 21 particle volumes in all; the paper saw dx
+# sensitivity in configuration 2):
+#   NUMBA_NUM_THREADS=1 sphframe run examples/saville_1to3.yaml --set dx=0.2 -o saville_quick.h5
+#   sphframe analyse saville_quick.h5 --n2 4
+# (dx = 0.1 m ran 15.9 of the 50 s in 12 min on one thread.)  Full run: not recorded with this file's
+# settings at dx = 0.05 m; the recommended physics took 8,166 s on 2 threads there, 526 s at dx = 0.1 m
+# (docs/validation.md, "Saville: the paper's Table 2 side by side", 2026-12-21/22).
 #
 # Flat length between paddle and slope: not given in the paper.  2.25 m is reconstructed from its
 # particle counts (Table 1): with the same flat in every configuration our fill at dx = 0.05 gives
