@@ -13,8 +13,15 @@
 # particles).  It is also about
 # 0.75 L, enough for the paddle's evanescent modes (k1 = 0.44 1/m) to die out.
 #
-# Resolution: dx = 0.06 m is the paper's (2.8 h per wave period on one 2008 core); --set dx=0.1 for a
-# quick look (about 21,000 fluid particles).
+# Resolution: dx = 0.06 m is the paper's (2.8 h per wave period on one 2008 core).
+# Quick look: dx = 0.3 m (2,310 fluid particles) to t = 20 s, in 301 s on one thread (measured
+# 2026-12-24 with this file's settings, on the shared 2-core machine, load average 7.5-8.4 from other
+# runs): the first wave runs up the ramp and the deflector throws it up at t = 17.5 s (crudely: the
+# deflector's radius is 1.7 dx, and the gauges read 1.2-1.7 m for the 3.5 m wave):
+#   NUMBA_NUM_THREADS=1 sphframe run examples/recurve_wall.yaml --set dx=0.3 --set time.end=20 -o recurve_quick.h5
+#   sphframe render recurve_quick.h5 --every 4 --xlim 36 50 --ylim 3 11      # PNGs in recurve_quick_frames/
+# Full run: not recorded at dx = 0.06 m; dx = 0.1 m (about 21,000 fluid particles), 35 s, took 51.4 min
+# on two threads with nothing else running (docs/validation.md, "Recurve wall", 2026-12-13).
 name: recurve_wall
 dx: 0.06                       # m (paper)
 sound_speed_coefficient: 16    # c0 = 16 sqrt(g 6.0) = 122.8 m/s (SPHysics beach cases)
