@@ -19,8 +19,17 @@
 # Length and resolution: dx = 0.02 m (Hm0/dx = 5, h/dx = 25, 7,150 fluid particles); the file's 60 s
 # hold about 31 waves at the toe (the toe gauge's zero down-crossings: mean period 1.68 s, from t = 7 s);
 # 0.48 M particle-steps/s on one thread, 47 min (2788 s, measured 2026-12-20).  The opt-in validation run (>= 100 waves) is
-# --set time.end=180.  Results: docs/irregular.md, "The dike example".  The overtopped water stays in
-# the reservoir (no pump): the flume's mean level falls as it overtops (the analysis script reports it).
+# --set time.end=180.  Results: docs/irregular.md, "The dike example" (where the 47 min were recorded).
+# The overtopped water stays in the reservoir (no pump): the flume's mean level falls as it overtops
+# (the analysis script reports it).
+# Quick look (the sea and the analysis, not the overtopping): dx = 0.04 m (1,722 fluid particles) to
+# t = 30 s in 333 s on one thread (measured 2026-12-24 with this file's settings, on the shared 2-core
+# machine, load average 5-7 with other runs); 16 waves reach the toe, with an incident Hm0 of 0.060 m
+# (0.097 m at dx = 0.02 m), and none overtops:
+#   NUMBA_NUM_THREADS=1 sphframe run examples/dike_1to3_jonswap.yaml --set dx=0.04 --set time.end=30 -o dike_quick.h5
+#   sphframe analyse dike_quick.h5 --reflection-gauges eta_x3.4,eta_x3.72,eta_x4.2
+# No quick look that overtops was found within 10 minutes on one thread: dx = 0.03 m reached t = 22.4 s
+# in 11 min (load average 10-11) without a wave overtopping.
 name: dike_1to3_jonswap
 dx: 0.02                       # m
 scene:
