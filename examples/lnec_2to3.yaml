@@ -13,7 +13,16 @@
 # (per-wave H and T) and harmonic_amplitudes (the main frequency and three harmonics, Table 5).
 #
 # Resolution: the paper's dx = 0.01292 m gives about 145,000 fluid particles (22 h per wave period
-# on one 2008 core); --set dx=0.025 (about 39,000) is a quick look, --set dx=0.04 a smoke test.
+# on one 2008 core).
+# Quick look (the waves at the gauges, not the overtopping): dx = 0.1 m (2,294 fluid particles) to
+# t = 26 s in 413 s on one thread (measured 2026-12-24 with this file's settings, on the shared 2-core
+# machine, load average 7-11 with other runs); 3-4 waves reach the gauges at 19.5-21 m, growing to
+# 0.22-0.30 m (0.34-0.41 m on the flat at x = 5 m, for the 0.40 m made); nothing overtops by 26 s:
+#   NUMBA_NUM_THREADS=1 sphframe run examples/lnec_2to3.yaml --set dx=0.1 --set time.end=26 -o lnec_quick.h5
+#   sphframe analyse lnec_quick.h5 --n1 1 --n2 2
+# Full runs (docs/validation.md, "LNEC 2:3 seawall" and "LNEC: the mean overtopping discharge"):
+# dx = 0.04 m to t = 31 s took 63.6 min on one thread (2026-12-12); to 60 s, 1,978 s on two threads
+# (dx = 0.06 m: 596 s); the paper's dx has not been run here.
 # Mean overtopping in the paper: volume between the 2nd and 7th waves reaching the structure.
 name: lnec_2to3
 dx: 0.01292                    # m (paper)
