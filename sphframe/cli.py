@@ -20,13 +20,27 @@ from sphframe.studies.sweep import fmt_duration as _fmt_time
 from sphframe.experiment.presets import PRESETS
 
 
+def progress_line(info) -> str:
+    """One progress line.  The first step holds the loop's compilation: until a few steps after it the
+    line says so instead of a rate and an ETA that would count it (sphframe.run.callbacks.Progress)."""
+    line = f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | steps {info['steps']}"
+    rate, eta = info["particle_steps_per_s"], info["eta"]
+    if rate == rate:
+        line += f" | {rate / 1e6:.2f} M particle-steps/s"
+    if eta == eta:
+        line += f" | ETA {_fmt_time(eta)}"
+    elif info.get("compiling"):
+        line += " | ETA --"
+    else:
+        line += f" | first step {info['compile_wall']:.1f} s (compiling) | ETA after a few more steps"
+    if info.get("lost"):
+        line += f" | {info['lost']} lost"
+    return line
+
+
 def _progress_printer(stream):
     def show(info):
-        line = (f"t = {info['time']:.4f}/{info['end']:g} s | dt = {info['dt']:.3e} s | "
-                f"steps {info['steps']} | {info['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s | "
-                f"ETA {_fmt_time(info['eta'])}")
-        if info.get("lost"):
-            line += f" | {info['lost']} lost"
+        line = progress_line(info)
         stream.write("\r" + line if stream.isatty() else line + "\n")
         stream.flush()
 
@@ -109,6 +123,9 @@ def cmd_run(args) -> int:
     print(f"{exp.name}: {s.n} particles ({s.count(0)} fluid), dx = {exp.dx} m, h = {sim.ctx.h:.4g} m, "
           f"c0 = {sim.ctx.c0:.4g} m/s; output {sim.output_path()}" + ("; resuming" if args.resume else ""))
     print(f"physics: {_physics(exp)}")
+    if not args.quiet:
+        print("first step: compiling the time loop (up to a minute; quick when numba's cache holds these "
+              "plugins)", flush=True)
     try:
         result = sim.run(progress=None if args.quiet else _progress_printer(sys.stdout),
                          progress_every=args.progress_every, resume=args.resume, warn=_warning_printer())
@@ -167,7 +184,64 @@ def cmd_presets(args) -> int:
     return 0
 
 
+def _choices(annotation) -> list:
+    """The values a field's annotation allows by name: its Literal values and Enum members (through
+    Optional, unions, lists and Annotated)."""
+    import enum
+    from typing import Literal, get_args, get_origin
+
+    if get_origin(annotation) is Literal:
+        return list(get_args(annotation))
+    if isinstance(annotation, type) and issubclass(annotation, enum.Enum):
+        return [m.value for m in annotation]
+    return [c for a in get_args(annotation) for c in _choices(a)]
+
+
+def _models_in(annotation) -> list:
+    """The pydantic models a field holds (itself, list items, members of a union)."""
+    from typing import get_args
+
+    from pydantic import BaseModel
+
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return [annotation]
+    return [m for a in get_args(annotation) for m in _models_in(a)]
+
+
+def _type_name(model) -> str | None:
+    field = model.model_fields.get("type")
+    return field.default if field is not None and isinstance(field.default, str) else None
+
+
+def _print_fields(model, indent: int, seen: set) -> None:
+    """A model's fields, one line each (description, choices, default), then the models its fields
+    hold (a flume's segments and pump, a probe's reference), indented under the field."""
+    pad = " " * indent
+    nested = []
+    for name, field in model.model_fields.items():
+        if name == "type":
+            continue
+        default = "required" if field.is_required() else f"default {field.get_default(call_default_factory=True)!r}"
+        choices = [c for c in _choices(field.annotation) if c is not None]
+        one_of = f" (one of: {', '.join(str(c) for c in choices)})" if choices else ""
+        print(f"{pad}- {name}: {field.description or ''}{one_of} [{default}]")
+        models = [m for m in _models_in(field.annotation) if m not in seen]
+        if models:
+            nested.append((name, models))
+    for name, models in nested:
+        for m in models:
+            seen.add(m)
+            kind = _type_name(m)
+            head = f"{name}: type {kind}" if kind else f"{name}:"
+            doc = " ".join((m.__doc__ or "").strip().split("\n\n")[0].split())
+            print(f"{pad}  {head}" + (f" -- {doc}" if doc and kind else ""))
+            _print_fields(m, indent + 4, seen)
+
+
 def cmd_plugins(args) -> int:
+    from typing import get_args
+
+    from sphframe.experiment.config import SceneItem
     from sphframe.registry import get_registry
 
     reg = get_registry()
@@ -176,11 +250,15 @@ def cmd_plugins(args) -> int:
         doc = info.cls.describe()
         if doc:
             print(textwrap.indent(textwrap.fill(doc, 90), " " * 14))
-        for name, field in info.cls.Config.model_fields.items():
-            if name == "type":
-                continue
-            default = "required" if field.is_required() else f"default {field.get_default(call_default_factory=True)!r}"
-            print(f"{'':14}- {name}: {field.description or ''} [{default}]")
+        _print_fields(info.cls.Config, 14, set())
+    union = get_args(SceneItem)[0]
+    print("\nscene primitives (the items of `scene:`, chosen by `type:`):")
+    for model in get_args(union):
+        print(f"{'scene':<11} {_type_name(model):<20} ({model.__module__})")
+        doc = " ".join((model.__doc__ or "").strip().split("\n\n")[0].split())
+        if doc:
+            print(textwrap.indent(textwrap.fill(doc, 90), " " * 14))
+        _print_fields(model, 14, set())
     if reg.problems:
         print("\nproblems:")
         for p in reg.problems:
@@ -234,8 +312,10 @@ def cmd_analyse(args) -> int:
         from sphframe.analysis.plots import plot_analysis
 
         pngs = plot_analysis(result, args.plot_dir)
+        from sphframe.run.output import shown_path
+
         for png in pngs:
-            print(f"figure: {png}")
+            print(f"figure: {shown_path(png)}")
         if not pngs:
             print("no figure: the run has no gauge, overtopping, front or energy probe")
     if args.json:
@@ -252,15 +332,16 @@ def cmd_render(args) -> int:
     from pathlib import Path
 
     from sphframe.analysis.render import plot_probes, render_run
+    from sphframe.run.output import shown_path
 
     out = Path(args.out) if args.out else Path(args.run).parent / f"{Path(args.run).stem}_frames"
     if args.probes:
         png = plot_probes(args.run, out / f"{Path(args.run).stem}_probes.png")
-        print(f"probe time series: {png}")
+        print(f"probe time series: {shown_path(png)}")
     if not args.probes or args.snapshots:
         files = render_run(args.run, out, field=args.field, every=args.every, xlim=args.xlim, ylim=args.ylim,
                            vmin=args.vmin, vmax=args.vmax, dpi=args.dpi)
-        print(f"{len(files)} {args.field} frames written to {out}")
+        print(f"{len(files)} {args.field} frames written to {shown_path(out)}")
     return 0
 
 
@@ -300,7 +381,7 @@ def sweep_spec_from_args(args):
         raise ExperimentError(str(exc)) from None
     data["methods"] = {**data.get("methods", {}), **{m.name: m.overrides for m in methods}}
     data["metrics"] = list(data.get("metrics", [])) + [parse_metric(m) for m in args.metric]
-    for key in ("workers", "threads_per_worker", "scheduler"):
+    for key in ("workers", "threads_per_worker", "scheduler", "dashboard"):
         if getattr(args, key) is not None:
             data[key] = getattr(args, key)
     data["zip"] = data.get("zip", False) or args.zip
@@ -375,6 +456,8 @@ def _cluster_options(parser):
                         help="numba threads per run (default 1)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="a running Dask scheduler (tcp://host:8786) instead of a local cluster")
+    parser.add_argument("--dashboard", default=None, metavar="ADDRESS",
+                        help="local cluster: serve Dask's dashboard at ADDRESS (e.g. 127.0.0.1:8787); default none")
     parser.add_argument("--cached-only", action="store_true",
                         help="run nothing: report from the runs already in the folder (the rest stays pending)")
     parser.add_argument("--reuse-older-code", dest="reuse_older_code", action="store_true",
@@ -390,13 +473,20 @@ METHOD_HELP = ("the physics: a preset (" + ", ".join(PRESETS) + "; `sphframe pre
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
-    r = sub.add_parser("run", help="run an experiment file")
+    r = sub.add_parser("run", help="run an experiment file",
+                       description="Runs EXPERIMENT and writes its run file (HDF5).  Where the run file goes: "
+                       "a relative path given on the command line (-o, or --set output.path=) is taken from "
+                       "the working directory; one written in the experiment file (output.path), and the "
+                       "default <name>.h5, from the experiment file's folder.  Messages name the run file "
+                       "as you can paste it.")
     r.add_argument("experiment")
     r.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                   help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file)")
+                   help="override a field, e.g. --set dx=0.01 --set time.end=1 (validated like the file; "
+                   "--set output.path=X is a path from the working directory, as -o is)")
     r.add_argument("--method", default=None, metavar="NAME[:PATH=VALUE,...]",
                    help=METHOD_HELP)
-    r.add_argument("--output", "-o", default=None, help="output HDF5 file (default from the experiment)")
+    r.add_argument("--output", "-o", default=None, help="output HDF5 file, from the working directory (default "
+                   "output.path, or <name>.h5, beside the experiment file)")
     r.add_argument("--overwrite", action="store_true", help="replace an existing output file (when this run ends)")
     r.add_argument("--resume", action="store_true",
                    help="continue the run of the output file from its checkpoint (same experiment and --set)")
@@ -576,7 +666,17 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     _one_line_setup_warnings()
     try:
-        return args.func(args)
+        status = args.func(args)
+        sys.stdout.flush()  # a closed pipe shows here, not at exit
+        return status
+    except BrokenPipeError:
+        # the reader of stdout went away (`sphframe plugins | head`): stop quietly; stdout goes to
+        # /dev/null so that the interpreter's last flush does not complain either
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 0
     except (ExperimentError, OutputError, RunAnalysisError, RenderError, PlotError) as exc:
         if getattr(args, "debug", False):
             traceback.print_exc()

@@ -202,17 +202,27 @@ class SignalStop(Callback):
 class Progress(Callback):
     """``report(info)`` every ``every`` s of wall-clock time and at the end of a completed run; ``info``:
     time, end, dt, steps, particle_steps_per_s, eta, wall (s since this run started: a resumed run
-    starts anew) and lost."""
+    starts anew), lost, compiling and compile_wall.
 
-    def __init__(self, report, every: float = 2.0):
-        self.report, self.every = report, every
+    The first step of a run (of a resumed one too) holds the compilation of its loop, so the rate and
+    the ETA count from the end of that step, once ``ETA_AFTER`` steps and 1 s of wall time have passed
+    since (NaN before; 0 at the end); ``compiling`` is True until the first step is done and
+    ``compile_wall`` is its wall time (s)."""
+
+    ETA_AFTER = 2  #: steps after the first one before a rate and an ETA are shown
+
+    def __init__(self, report, every: float = 2.0, clock=_time.perf_counter):
+        self.report, self.every, self.clock = report, every, clock
 
     def start(self, sim, resumed):
-        self.t0 = self.last = _time.perf_counter()
-        self.session = (sim.time, sim.step_count)
+        self.t0 = self.last = self.clock()
+        self.first_wall = math.nan  # wall time of this run's first step
+        self.mark = (sim.time, sim.step_count)  # where that step ended
 
     def after_step(self, sim):
-        now = _time.perf_counter()
+        now = self.clock()
+        if self.first_wall != self.first_wall:
+            self.first_wall, self.mark = now - self.t0, (sim.time, sim.step_count)
         if now - self.last >= self.every:
             self.last = now
             self.report(self.info(sim))
@@ -222,14 +232,19 @@ class Progress(Callback):
             self.report(self.info(sim))
 
     def info(self, sim) -> dict:
-        wall = _time.perf_counter() - self.t0
-        t0, steps0 = self.session
-        done = sim.time - t0
-        remaining = sim.exp.time.end - sim.time
-        eta = wall / done * remaining if done > 0 else float("nan")
-        rate = sim.state.n * (sim.step_count - steps0) / wall if wall > 0 else 0.0
+        wall = self.clock() - self.t0
+        first, (t_mark, steps_mark) = self.first_wall, self.mark
+        eta = rate = math.nan
+        if first == first:
+            since, steps = wall - first, sim.step_count - steps_mark
+            if steps >= self.ETA_AFTER and since >= 1.0 and sim.time > t_mark:
+                eta = since / (sim.time - t_mark) * max(sim.exp.time.end - sim.time, 0.0)
+                rate = sim.state.n * steps / since
+        if sim.time >= sim.exp.time.end - 1e-12:
+            eta = 0.0  # the end: nothing left, however short the run
         return dict(time=sim.time, end=sim.exp.time.end, dt=sim.dt, steps=sim.step_count,
-                    particle_steps_per_s=rate, eta=eta, wall=wall, lost=len(sim.lost))
+                    particle_steps_per_s=rate, eta=eta, wall=wall, lost=len(sim.lost),
+                    compiling=first != first, compile_wall=first)
 
 
 class EarlyWarnings(Callback):

@@ -40,7 +40,7 @@ from sphframe.run.callbacks import (Callback, Checkpoints, EarlyWarnings, ProbeS
                                     SignalStop, Snapshots, StepHook)
 from sphframe.run.checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
 from sphframe.run.model import Model, Rates, SimulationError, instantiate
-from sphframe.run.output import DiskFull, OutputError, OutputWriter, versions
+from sphframe.run.output import DiskFull, OutputError, OutputWriter, shown_path, versions
 from sphframe.run.pump import PumpRecord
 
 __all__ = ["Simulation", "SimulationError", "RunInterrupted", "RunResult", "Model", "Rates", "Callback",
@@ -70,15 +70,17 @@ def print_warning(line: str):
 
 
 def output_path_of(exp, output_path=None) -> Path:
-    """The run file of ``exp``: ``output_path``, else ``output.path``, else ``<name>.h5`` (relative
-    paths from the experiment file's folder)."""
+    """The run file of ``exp``: ``output_path``, else ``output.path``, else ``<name>.h5``.  A relative
+    path given on the command line (``output_path``, ``-o``, ``--set output.path=``) is taken from the
+    working directory, one written in the experiment file (and the default) from that file's folder;
+    returned as a user can paste it (:func:`sphframe.run.output.shown_path`)."""
     if output_path is not None:
-        return Path(output_path)
+        return shown_path(output_path)
     p = Path(exp.output.path) if exp.output.path else Path(f"{exp.name}.h5")
     src = getattr(exp, "_source_path", None)
-    if not p.is_absolute() and src is not None:
+    if not p.is_absolute() and src is not None and not getattr(exp, "_output_from_command_line", False):
         p = Path(src).parent / p
-    return p
+    return shown_path(p)
 
 
 def check_probes(probes, end: float):
