@@ -8,7 +8,7 @@
 # Linear theory (sphframe.analysis.linear) at the four gauges x = 0.8 / 3 / 5 / 7 m:
 #   depth h  = 0.60 / 0.50 / 0.40 / 0.30 m,  kh = 1.26 / 1.11 / 0.96 / 0.80
 #   shoaling Ks = sqrt(cg0 / cg) = 1.000 / 1.001 / 1.011 / 1.037: H = 0.100 / 0.100 / 0.101 / 0.104 m
-#   H/h at 7 m = 0.35, against the breaking limits H/h = 0.78 (McCowan) and 0.142 L tanh kh / h = 0.89
+#   H/h at 7 m = 0.35, against the breaking limits H/h = 0.78 (McCowan) and 0.142 L tanh kh / h = 0.74
 #   (Miche): the wave does not break seaward of 7 m.  (It steepens against the wall at 0.15 m.)
 #
 # The wall's reflection.  The wave's front travels at the linear group velocity cg(h(x)); it reaches
@@ -18,12 +18,19 @@
 # one period plus half a period) and min(2 tau_w - tau(x), 10.5 s): only incident waves
 # (tests/test_beach_wall.py, docs/validation.md "Beach and wall: the default physics").
 #
-# Physics below: the paper's (quadratic kernel, laminar + SPS, repulsive walls, predictor-corrector),
-# which loses wave height on the way (docs/validation.md, "Beach and wall: the default physics").
-# For waves that keep their height run it with the recommended preset's settings:
-#   --set kernel.type=wendland_c2 --set h_factor=1.1 --set boundary.type=dynamic --set density_diffusion=0.1
+# Physics below: the `paper` preset (quadratic kernel, laminar + SPS, repulsive walls,
+# predictor-corrector), which loses 58 % of the linear height by 7 m at dx = 0.025 m.  The closest to
+# linear shoaling measured (0.99 / 0.99 / 0.91 / 0.87 of it at dx = 0.025 m) is the `recommended`
+# preset with a longer smoothing length:
+#   --set kernel.type=wendland_c2 --set h_factor=1.5 --set boundary.type=dynamic --set density_diffusion=0.1
+# (the `recommended` preset itself, h_factor 1.1: 0.93 / 0.87 / 0.83; docs/validation.md, "Beach and
+# wall: the default physics", has every run and its command).
 #
-# Resolution: dx = 0.025 m (h/24 at the paddle, H/dx = 4).  Quick look: --set dx=0.05.
+# Resolution: dx = 0.025 m (h/24 at the paddle, H/dx = 4; 7,800 particles): 12-15 min on one thread
+# (shared 2-core machine, 2026-12-24).  Quick look, dx = 0.05 m (2,300 particles), 1-2.5 min on one
+# thread (67 s with the paper's physics, 132 s with h_factor 1.5):
+#   NUMBA_NUM_THREADS=1 sphframe run examples/beach_wall.yaml --set dx=0.05 -o beach_wall_quick.h5
+#   python validation/beach_wall.py beach_wall_quick.h5
 name: beach_wall
 dx: 0.025                      # m
 sound_speed_coefficient: 10    # c0 = 10 sqrt(g 0.6) = 24.3 m/s
