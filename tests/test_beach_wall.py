@@ -1,0 +1,102 @@
+"""The 1:20 beach with a vertical wall (examples/beach_wall.yaml): regular waves T = 1.5 s, H = 0.1 m
+shoal from 0.6 m to 0.3 m of water.  The wave height at the gauges x = 0.8 / 3 / 5 / 7 m is compared
+with linear shoaling, Ks = sqrt(cg0 / cg), from the height measured at 0.8 m; only incident waves are
+counted (each gauge's window ends when the wall's reflection comes back; validation/beach_wall.py).
+
+The acceptance (H within 10 % of linear shoaling at every gauge, not falling from 0.8 to 7 m) is not
+met yet by any physics measured (docs/validation.md, "Beach and wall: the default physics"): the
+closest, the recommended settings with h = 1.5 sqrt(2) dx, keeps 0.87 of linear at 7 m at dx = 0.025 m.
+So the acceptance is a strict expected failure at dx = 0.025 m (opt-in, about 15 min): it reports
+when it starts to pass.  At dx = 0.05 m (opt-in, 2-3 min) the candidate must hold what it holds today,
+> 0.8 of linear at every gauge (the paper's physics keeps 0.35 at 7 m, the recommended preset 0.73).
+The default suite runs the linear reference and a short run of the paddle's wave.
+"""
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+
+from sphframe.api import run_experiment
+
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "beach_wall.yaml"
+
+_spec = importlib.util.spec_from_file_location("beach_wall_analysis", ROOT / "validation" / "beach_wall.py")
+beach_wall = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(beach_wall)
+
+# The physics under test, set explicitly: the `recommended` preset of sphframe/study.py PRESETS
+# (Wendland C2 kernel, h = 1.1 sqrt(2) dx, dynamic walls, delta-SPH 0.1; laminar + SPS viscosity and
+# the predictor-corrector of the example stay).
+RECOMMENDED = ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1"]
+
+
+def _heights(tmp_path, dx, physics, end=None):
+    out = tmp_path / "beach_wall.h5"
+    overrides = [f"dx={dx}", f"output.path={out}", "output.snapshots=false", *physics]
+    if end is not None:
+        overrides.append(f"time.end={end}")
+    run_experiment(EXAMPLE, overrides)
+    _, _, rows = beach_wall.gauge_heights(out)
+    return rows
+
+
+def _acceptance(rows):
+    """H within 10 % of linear shoaling at every gauge, and H at 7 m not below H at 0.8 m."""
+    msg = "; ".join(f"x = {r['x']:g} m: H = {r['H']:.4f} m ({r['n_waves']} waves), linear {r['H_linear']:.4f} m"
+                    for r in rows)
+    assert all(r["n_waves"] >= 1 for r in rows), msg
+    assert all(abs(r["ratio"] - 1.0) <= 0.10 for r in rows), msg
+    assert rows[-1]["H"] >= rows[0]["H"], msg
+
+
+def test_linear_reference_of_the_example():
+    """The numbers in the example's header: depths, Ks and when the wall's reflection comes back."""
+    from sphframe.config import read_file
+
+    ref = beach_wall.linear_reference(read_file(EXAMPLE), [0.8, 3.0, 5.0, 7.0])
+    assert ref["x_wall"] == pytest.approx(10.0) and ref["tau_wall"] == pytest.approx(7.57, abs=0.01)
+    assert [r["depth"] for r in ref["gauges"]] == pytest.approx([0.6, 0.5, 0.4, 0.3])
+    assert [r["Ks"] for r in ref["gauges"]] == pytest.approx([1.000, 1.001, 1.011, 1.037], abs=6e-4)
+    back = [2 * ref["tau_wall"] - r["tau"] for r in ref["gauges"]]
+    assert back == pytest.approx([14.57, 13.0, 11.56, 10.07], abs=0.02)
+    # the shallowest gauge still sees one whole incident wave before the reflection
+    t0, t1 = beach_wall.window(ref, ref["gauges"][-1], 10.5)
+    assert t1 - t0 > ref["period"]
+
+
+# The candidate default physics, set explicitly: the `recommended` preset of PRESETS with a longer
+# smoothing length, h = 1.5 sqrt(2) dx (the closest to the acceptance of the settings measured).
+CANDIDATE = RECOMMENDED + ["h_factor=1.5"]
+
+
+def test_the_paddle_makes_the_wave_at_dx_005(tmp_path):
+    """The short check of the default suite: the case runs with the candidate physics at dx = 0.05 m
+    to 6.2 s, and the first gauge sees the paddle's target height (measured 0.096 m over the full run)."""
+    rows = _heights(tmp_path, 0.05, CANDIDATE, end=6.2)
+    first = rows[0]
+    assert first["n_waves"] >= 2, first
+    assert first["H"] == pytest.approx(0.1, rel=0.1), first
+
+
+@pytest.mark.validation
+def test_candidate_keeps_the_wave_up_the_beach_at_dx_005(tmp_path):
+    """dx = 0.05 m (H/dx = 2; 2,300 particles, 2-3 min on one thread): every gauge keeps more
+    than 0.8 of linear shoaling (measured 1.00 / 0.92 / 0.86 / 0.90).  The paper's physics gives
+    1.00 / 0.70 / 0.51 / 0.35 and the recommended preset 1.00 / 0.91 / 0.81 / 0.73: both fail."""
+    rows = _heights(tmp_path, 0.05, CANDIDATE)
+    msg = "; ".join(f"x = {r['x']:g} m: H = {r['H']:.4f} m = {r['ratio']:.3f} x linear ({r['n_waves']} waves)"
+                    for r in rows)
+    assert all(r["n_waves"] >= 1 for r in rows), msg
+    assert rows[0]["H"] == pytest.approx(0.1, rel=0.1), msg  # the paddle makes the target height
+    assert all(r["ratio"] > 0.8 for r in rows), msg
+
+
+@pytest.mark.validation
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="measured 0.99 / 0.99 / 0.91 / 0.87 of linear shoaling at dx = 0.025 m "
+                   "with h = 1.5 sqrt(2) dx: the 7 m gauge is 13 % low and H falls from 0.8 to 7 m")
+def test_acceptance_at_dx_0025(tmp_path):
+    """The acceptance at dx = 0.025 m (H/dx = 4; 7,800 particles, about 15 min on one thread)."""
+    _acceptance(_heights(tmp_path, 0.025, CANDIDATE))
