@@ -6,7 +6,7 @@ counted (each gauge's window ends when the wall's reflection comes back; validat
 The acceptance (H within 10 % of linear shoaling at every gauge, not falling from 0.8 to 7 m) is not
 met yet by any physics measured (docs/validation.md, "Beach and wall: the default physics"): the
 closest, the recommended settings with h = 1.5 sqrt(2) dx, keeps 0.87 of linear at 7 m at dx = 0.025 m.
-So the acceptance is a strict expected failure at dx = 0.025 m (opt-in, about 15 min): it reports
+So the acceptance is a strict expected failure at dx = 0.025 m (opt-in, 15-19 min): it reports
 when it starts to pass.  At dx = 0.05 m (opt-in, 2-3 min) the candidate must hold what it holds today,
 > 0.8 of linear at every gauge (the paper's physics keeps 0.35 at 7 m, the recommended preset 0.73).
 The default suite runs the linear reference and a short run of the paddle's wave.
@@ -98,5 +98,5 @@ def test_candidate_keeps_the_wave_up_the_beach_at_dx_005(tmp_path):
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason="measured 0.99 / 0.99 / 0.91 / 0.87 of linear shoaling at dx = 0.025 m "
                    "with h = 1.5 sqrt(2) dx: the 7 m gauge is 13 % low and H falls from 0.8 to 7 m")
 def test_acceptance_at_dx_0025(tmp_path):
-    """The acceptance at dx = 0.025 m (H/dx = 4; 7,800 particles, about 15 min on one thread)."""
+    """The acceptance at dx = 0.025 m (H/dx = 4; 7,800 particles, 15-19 min on one thread)."""
     _acceptance(_heights(tmp_path, 0.025, CANDIDATE))
