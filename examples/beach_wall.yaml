@@ -18,13 +18,12 @@
 # one period plus half a period) and min(2 tau_w - tau(x), 10.5 s): only incident waves
 # (tests/test_beach_wall.py, docs/validation.md "Beach and wall: the default physics").
 #
-# Physics below: the `paper` preset (quadratic kernel, laminar + SPS, repulsive walls,
-# predictor-corrector), which loses 58 % of the linear height by 7 m at dx = 0.025 m.  The closest to
-# linear shoaling measured (0.99 / 0.99 / 0.91 / 0.87 of it at dx = 0.025 m) is the `recommended`
-# preset with a longer smoothing length:
-#   --set kernel.type=wendland_c2 --set h_factor=1.5 --set boundary.type=dynamic --set density_diffusion=0.1
-# (the `recommended` preset itself, h_factor 1.1: 0.93 / 0.87 / 0.83; docs/validation.md, "Beach and
-# wall: the default physics", has every run and its command).
+# Physics: the default preset, `recommended` (Wendland C2, h = 1.1 sqrt(2) dx, laminar + SPS, dynamic
+# walls, delta-SPH 0.1): 0.93 / 0.87 / 0.83 of linear shoaling at 3 / 5 / 7 m at dx = 0.025 m, where the
+# paper's physics (`--method paper`) keeps 0.78 / 0.59 / 0.42.  Neither meets linear shoaling within
+# 10 % at 7 m; a longer smoothing length came closest (h_factor 1.5: 0.99 / 0.91 / 0.87), but with
+# dynamic walls of 3 layers its support (4.2 dx) reaches past the wall, and a still tank leaked through
+# its bed with it (docs/records/validation.md, "Beach and wall: the default physics", has every run).
 #
 # Resolution: dx = 0.025 m (h/24 at the paddle, H/dx = 4; 7,800 particles): 12-15 min on one thread
 # (shared 2-core machine, 2026-12-24).  Quick look, dx = 0.05 m (2,300 particles), 1-2.5 min on one
@@ -49,9 +48,7 @@ wavemakers:
     period: 1.5                # s
     height: 0.1                # m (linear transfer function)
     ramp_periods: 1
-kernel: {type: quadratic}
-viscosity: {type: sps}
-boundary: {type: repulsive}
+preset: recommended   # the default (`sphframe presets`)
 integrator: {type: predictor_corrector, cfl: 0.2}
 xsph_epsilon: 0.0
 probes:

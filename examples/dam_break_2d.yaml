@@ -1,13 +1,16 @@
 # 2D dam break in the geometry of Koshizuka & Oka (1996): a water column L = 0.146 m wide and
-# 2L high at the left end of a tank 4L long.  The paper's physics (quadratic kernel, laminar + SPS,
-# repulsive walls, predictor-corrector, XSPH off).  Run it, or have the validation script run it and
+# 2L high at the left end of a tank 4L long.  Physics: the default preset, `recommended` (Wendland C2,
+# h = 1.1 sqrt(2) dx, laminar + SPS, dynamic walls, delta-SPH 0.1, predictor-corrector): at L/dx = 40 its
+# front is 11.4 % RMS from Koshizuka & Oka's and the pressure at 0.4 s stays at the hydrostatic scale
+# (-1.8 to +3.3 kPa), where the paper's physics (`--method paper`) gives 13.1 % and -26 to +42 kPa, for
+# 174 s against 158 s on one thread (docs/records/validation.md, "Beach and wall: the default physics").
+# Run it, or have the validation script run it and
 # compare the surge front with the data (Koshizuka & Oka 1996, Martin & Moyce 1952; it writes
 # docs/figures/dam_break_front.png and validation/results/dam_break_front.csv):
 #   sphframe run examples/dam_break_2d.yaml
 #   python validation/dam_break.py --resolutions 40 --configs paper
-# Quick look: the file as it is (L/dx = 40, 3,200 fluid particles, 0.4 s) is the full run, 15,758 steps
-# in 299 s on one thread (measured 2026-12-24 on the shared 2-core machine, load average 5-7 with tests
-# beside it):
+# Quick look: the file as it is (L/dx = 40, 3,200 fluid particles, 0.4 s) is the full run: 174 s on one
+# thread with this preset (299 s with the paper's physics on a machine loaded 5-7; both 2026-12-24):
 #   NUMBA_NUM_THREADS=1 sphframe run examples/dam_break_2d.yaml
 # (docs/validation.md, "Dam break": the paper's physics at L/dx = 40 ran to t = 0.27 s in 54 s on one
 # thread, the other core busy.)
@@ -21,9 +24,7 @@ scene:
   - type: fluid_block
     lower: [0.0, 0.0]
     upper: [0.146, 0.292]
-kernel: {type: quadratic}
-viscosity: {type: sps}
-boundary: {type: repulsive}
+preset: recommended   # the default; `--method paper` for the paper's physics (`sphframe presets`)
 integrator: {type: predictor_corrector, cfl: 0.2}
 probes:
   - {type: front, name: front, interval: 0.005, band: [0.0, 0.05]}

@@ -82,6 +82,8 @@ wavemakers:
 # The paper's physics below.  Its quadratic kernel and repulsive walls damp waves by 25-35 % per
 # wavelength (docs/records/validation.md, "Propagation loss"); for waves that keep their height use
 #   --set kernel.type=wendland_c2 --set h_factor=1.1 --set boundary.type=dynamic --set density_diffusion=0.1
+preset: paper          # the paper's physics, for comparison with the paper (`--method recommended`: the
+                       # settings measured best for waves; `sphframe presets`)
 kernel: {type: quadratic}
 viscosity: {type: sps}
 boundary: {type: repulsive}

@@ -4,12 +4,12 @@ with linear shoaling, Ks = sqrt(cg0 / cg), from the height measured at 0.8 m; on
 counted (each gauge's window ends when the wall's reflection comes back; validation/beach_wall.py).
 
 The acceptance (H within 10 % of linear shoaling at every gauge, not falling from 0.8 to 7 m) is not
-met yet by any physics measured (docs/validation.md, "Beach and wall: the default physics"): the
-closest, the recommended settings with h = 1.5 sqrt(2) dx, keeps 0.87 of linear at 7 m at dx = 0.025 m.
-So the acceptance is a strict expected failure at dx = 0.025 m (opt-in, 15-19 min): it reports
-when it starts to pass.  At dx = 0.05 m (opt-in, 2-3 min) the candidate must hold what it holds today,
-> 0.8 of linear at every gauge (the paper's physics keeps 0.35 at 7 m, the recommended preset 0.73).
-The default suite runs the linear reference and a short run of the paddle's wave.
+met yet by any physics measured (docs/records/validation.md, "Beach and wall: the default physics"):
+the default preset (`recommended`) keeps 0.83 of linear at 7 m at dx = 0.025 m.  So the acceptance, run
+with the defaults, is a strict expected failure at dx = 0.025 m (opt-in, 12-15 min): it reports when it
+starts to pass.  At dx = 0.05 m (opt-in, 2 min) the defaults must hold what they hold today, > 0.65 of
+linear at every gauge (measured 0.91 / 0.81 / 0.73; the paper's physics keeps 0.35 at 7 m).
+The default suite runs the linear reference and a short run of the paddle's wave with the defaults.
 """
 from __future__ import annotations
 
@@ -27,10 +27,8 @@ _spec = importlib.util.spec_from_file_location("beach_wall_analysis", ROOT / "va
 beach_wall = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(beach_wall)
 
-# The physics under test, set explicitly: the `recommended` preset of sphframe/study.py PRESETS
-# (Wendland C2 kernel, h = 1.1 sqrt(2) dx, dynamic walls, delta-SPH 0.1; laminar + SPS viscosity and
-# the predictor-corrector of the example stay).
-RECOMMENDED = ["kernel.type=wendland_c2", "h_factor=1.1", "boundary.type=dynamic", "density_diffusion=0.1"]
+# The physics under test: the example's, the default preset (no --set line of physics).
+DEFAULTS: list[str] = []
 
 
 def _heights(tmp_path, dx, physics, end=None):
@@ -54,7 +52,7 @@ def _acceptance(rows):
 
 def test_linear_reference_of_the_example():
     """The numbers in the example's header: depths, Ks and when the wall's reflection comes back."""
-    from sphframe.config import read_file
+    from sphframe.experiment.files import read_file
 
     ref = beach_wall.linear_reference(read_file(EXAMPLE), [0.8, 3.0, 5.0, 7.0])
     assert ref["x_wall"] == pytest.approx(10.0) and ref["tau_wall"] == pytest.approx(7.57, abs=0.01)
@@ -67,36 +65,37 @@ def test_linear_reference_of_the_example():
     assert t1 - t0 > ref["period"]
 
 
-# The candidate default physics, set explicitly: the `recommended` preset of PRESETS with a longer
-# smoothing length, h = 1.5 sqrt(2) dx (the closest to the acceptance of the settings measured).
-CANDIDATE = RECOMMENDED + ["h_factor=1.5"]
 
 
 def test_the_paddle_makes_the_wave_at_dx_005(tmp_path):
-    """The short check of the default suite: the case runs with the candidate physics at dx = 0.05 m
-    to 6.2 s, and the first gauge sees the paddle's target height (measured 0.096 m over the full run)."""
-    rows = _heights(tmp_path, 0.05, CANDIDATE, end=6.2)
+    """The short check of the default suite: the case runs with the defaults at dx = 0.05 m to 6.2 s,
+    and the first gauge sees the paddle's target height (measured 0.095 m over the full run)."""
+    from sphframe.experiment.config import load_experiment
+    from sphframe.experiment.presets import DEFAULT_PRESET
+
+    assert load_experiment(EXAMPLE).preset == DEFAULT_PRESET
+    rows = _heights(tmp_path, 0.05, DEFAULTS, end=6.2)
     first = rows[0]
     assert first["n_waves"] >= 2, first
     assert first["H"] == pytest.approx(0.1, rel=0.1), first
 
 
 @pytest.mark.validation
-def test_candidate_keeps_the_wave_up_the_beach_at_dx_005(tmp_path):
-    """dx = 0.05 m (H/dx = 2; 2,300 particles, 2-3 min on one thread): every gauge keeps more
-    than 0.8 of linear shoaling (measured 1.00 / 0.92 / 0.86 / 0.90).  The paper's physics gives
-    1.00 / 0.70 / 0.51 / 0.35 and the recommended preset 1.00 / 0.91 / 0.81 / 0.73: both fail."""
-    rows = _heights(tmp_path, 0.05, CANDIDATE)
+def test_the_defaults_keep_the_wave_up_the_beach_at_dx_005(tmp_path):
+    """dx = 0.05 m (H/dx = 2; 2,300 particles, 2 min on one thread): every gauge keeps more than 0.65 of
+    linear shoaling (measured 1.00 / 0.91 / 0.81 / 0.73; the 7 m gauge averages one wave).  The paper's
+    physics gives 1.00 / 0.70 / 0.51 / 0.35: it fails."""
+    rows = _heights(tmp_path, 0.05, DEFAULTS)
     msg = "; ".join(f"x = {r['x']:g} m: H = {r['H']:.4f} m = {r['ratio']:.3f} x linear ({r['n_waves']} waves)"
                     for r in rows)
     assert all(r["n_waves"] >= 1 for r in rows), msg
     assert rows[0]["H"] == pytest.approx(0.1, rel=0.1), msg  # the paddle makes the target height
-    assert all(r["ratio"] > 0.8 for r in rows), msg
+    assert all(r["ratio"] > 0.65 for r in rows), msg
 
 
 @pytest.mark.validation
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason="measured 0.99 / 0.99 / 0.91 / 0.87 of linear shoaling at dx = 0.025 m "
-                   "with h = 1.5 sqrt(2) dx: the 7 m gauge is 13 % low and H falls from 0.8 to 7 m")
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason="measured 1.00 / 0.93 / 0.87 / 0.83 of linear shoaling at dx = 0.025 m "
+                   "with the defaults: the 7 m gauge is 17 % low and H falls from 0.8 to 7 m")
 def test_acceptance_at_dx_0025(tmp_path):
-    """The acceptance at dx = 0.025 m (H/dx = 4; 7,800 particles, 15-19 min on one thread)."""
-    _acceptance(_heights(tmp_path, 0.025, CANDIDATE))
+    """The acceptance at dx = 0.025 m (H/dx = 4; 7,800 particles, 12-15 min on one thread), the defaults."""
+    _acceptance(_heights(tmp_path, 0.025, DEFAULTS))

@@ -27,9 +27,11 @@ def write(tmp_path, text, name="exp.yaml"):
 
 
 def test_good_file_validates_with_plugin_defaults(tmp_path):
-    exp = load_experiment(write(tmp_path, GOOD))
-    assert exp.kernel.type == "quadratic" and exp.viscosity.type == "sps"
-    assert exp.boundary.type == "repulsive" and exp.integrator.type == "predictor_corrector"
+    exp = load_experiment(write(tmp_path, GOOD))  # the default preset, `recommended`
+    assert exp.preset == "recommended" and exp.kernel.type == "wendland_c2" and exp.viscosity.type == "sps"
+    assert exp.boundary.type == "dynamic" and exp.integrator.type == "predictor_corrector"
+    paper = load_experiment(write(tmp_path, GOOD), ["preset=paper"])
+    assert paper.kernel.type == "quadratic" and paper.boundary.type == "repulsive" and paper.h_factor == 0.92
     assert exp.viscosity.cs == 0.12 and exp.viscosity.ci == 0.0066
     assert exp.xsph_epsilon == 0.0
 
@@ -107,7 +109,7 @@ BAD = [
     (["scene.1.upper=[0.1]"], "scene.1"),
     (["scene.1.lower=[0.3, 0.3]"], "upper [0.2, 0.2] must exceed lower"),
     (["dx=0.15"], "dx = 0.15 m is too coarse for scene.1"),
-    (["boundary.spacing_factor=5"], "boundary.spacing_factor (type repulsive)"),
+    (["boundary.spacing_factor=5"], "boundary.spacing_factor (type dynamic)"),  # the default preset's walls
     (["probes.0.type=unknown_probe"], "probes.0: unknown type 'unknown_probe'"),
     (["colour=blue"], "colour: unknown field"),
     (["stability.density_max=0.5"], "stability.density_max"),

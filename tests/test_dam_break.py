@@ -31,7 +31,7 @@ TOLERANCE = {20: (0.10, 0.10), 40: (0.10, 0.15)}
 def front(request, tmp_path_factory):
     out = tmp_path_factory.mktemp("db") / "db.h5"
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
-                          ["boundary.type=dynamic", "viscosity.type=artificial", "time.end=0.27",
+                          ["preset=paper", "boundary.type=dynamic", "viscosity.type=artificial", "time.end=0.27",
                            f"dx={L / request.param}", "time.output_interval=0.27", f"output.path={out}"])
     sim = Simulation(exp)
     sim.run()
@@ -73,7 +73,7 @@ def test_fast_math_costs_no_accuracy_on_the_front(front, tmp_path):
     T, Z, (rms_tol, max_tol), res = front
     out = tmp_path / "fast.h5"
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
-                          ["boundary.type=dynamic", "viscosity.type=artificial", "time.end=0.27",
+                          ["preset=paper", "boundary.type=dynamic", "viscosity.type=artificial", "time.end=0.27",
                            f"dx={L / res}", "time.output_interval=0.27", f"output.path={out}",
                            "fast_math=true"])
     Simulation(exp).run()

@@ -16,7 +16,7 @@ from sphframe.run.simulation import Simulation, SimulationError
 DAM_BREAK = str(ROOT / "examples" / "dam_break_2d.yaml")
 # the first map's blow-up (docs/stability.md): L/dx = 10, c0 = 20 sqrt(gH), CFL 1.0 (test_stability_map's scene)
 PUSHED = ["--set", "dx=0.0146", "--set", "time.end=0.06", "--set", "time.output_interval=0.03",
-          "--set", "integrator.cfl=1.0"]
+          "--set", "integrator.cfl=1.0", "--set", "preset=paper"]  # the paper's physics: its envelope is measured
 
 
 def tank(path, **stability):
@@ -135,7 +135,7 @@ def test_the_monitor_matches_a_brute_force_computation(boundary):
 
 # ---- the early warnings' advice ---------------------------------------------------------------------
 def test_the_advice_never_says_what_the_run_already_does_and_quotes_a_value():
-    dam = load_experiment(ROOT / "examples" / "dam_break_2d.yaml")  # CFL 0.2, repulsive walls, SPS
+    dam = load_experiment(ROOT / "examples" / "dam_break_2d.yaml", ["preset=paper"])  # CFL 0.2, repulsive walls, SPS
     dike = load_experiment(ROOT / "examples" / "dike_1to3_jonswap.yaml")  # CFL 0.3, dynamic walls
     assert "set boundary.coefficient: 0.8 (2x today's 0.4" in advice("wall", "line", dam)
     for q in ("density", "energy"):

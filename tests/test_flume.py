@@ -47,7 +47,7 @@ def test_saville_slope_lengths_match_table_1(ds, Rc, Lr, Ls):
 @pytest.fixture(scope="module")
 def saville_sim():
     dx = 0.1
-    exp = make_experiment(name="flume", dx=dx, scene=[saville(0.75, 0.5, behind_paddle=1.0)],
+    exp = make_experiment(name="flume", preset="paper", dx=dx, scene=[saville(0.75, 0.5, behind_paddle=1.0)],
                           wavemakers=[{"type": "piston", "period": 4.73, "amplitude": 0.624}],
                           time={"end": 1.0})
     return Simulation(exp)

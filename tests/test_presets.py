@@ -57,9 +57,10 @@ def test_sections_and_terms_merge_beneath_the_file():
 
 
 def test_method_goes_on_top_of_the_file():
-    # the dam break file names the paper's physics itself: a preset: line would leave it, --method does not
-    assert load_experiment(DAM, ["preset=recommended"]).kernel.type == "quadratic"
-    exp = load_experiment(DAM, Method.parse("recommended").overrides)
+    # the Saville file names the paper's physics itself: a preset: line would leave it, --method does not
+    SAVILLE = EXAMPLES / "saville_1to3.yaml"
+    assert load_experiment(SAVILLE, ["preset=recommended"]).kernel.type == "quadratic"
+    exp = load_experiment(SAVILLE, Method.parse("recommended").overrides)
     assert (exp.preset, exp.kernel.type, exp.boundary.type) == ("recommended", "wendland_c2", "dynamic")
     back = load_experiment(EXAMPLES / "dike_1to3_jonswap.yaml", Method.parse("paper").overrides)
     assert (back.kernel.type, back.boundary.type, back.h_factor, back.density_diffusion) == \
@@ -97,10 +98,11 @@ def test_the_preset_label_is_not_part_of_a_runs_identity():
     from sphframe.run.checkpoint import experiment_changes
     from sphframe.studies.sweep import run_key
 
-    labelled = load_experiment(DAM, ["preset=dbc"])  # the file's own physics: the paper's, whatever the label
-    plain = load_experiment(DAM)
+    # dbc is the paper's physics with dynamic walls: with repulsive walls set, the same fields as paper's
+    labelled = load_experiment(DAM, ["preset=dbc", "boundary.type=repulsive"])
+    plain = load_experiment(DAM, ["preset=paper"])
     assert labelled.preset != plain.preset
     assert run_key(labelled, get_registry()) == run_key(plain, get_registry())
     assert experiment_changes(labelled.model_dump_json(), plain.model_dump_json()) == []
-    other = load_experiment(DAM, Method.parse("dbc").overrides)
+    other = load_experiment(DAM, ["preset=dbc"])
     assert run_key(other, get_registry()) != run_key(plain, get_registry())

@@ -112,7 +112,7 @@ PROBES = ("probes=[{type: front, name: front, interval: 0.005, band: [0.0, 0.05]
 
 def experiment(out, *sets):
     return load_experiment(DAM, [f"dx={DX}", "time.end=0.03", "time.output_interval=0.005",
-                                 "checkpoint={interval: 0.01}", PROBES, f"output.path={out}", *sets])
+                                 "checkpoint={interval: 0.01}", PROBES, f"output.path={out}", "preset=paper", *sets])
 
 
 @pytest.mark.parametrize("sets", [

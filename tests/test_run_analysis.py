@@ -459,7 +459,7 @@ def test_saville_example_names_each_configurations_reference():
     reg = get_registry()
     assert run_key(exp, reg) == run_key(other, reg)
     assert experiment_changes(exp.model_dump_json(), other.model_dump_json()) == []
-    assert experiment_changes(exp.model_dump_json(), load_experiment(path, ["probes.1.x=28.0"]).model_dump_json())
+    assert experiment_changes(exp.model_dump_json(), load_experiment(path, ["probes.1.x=29.0"]).model_dump_json())
 
 
 # ---------------------------------------------------------------------------------------------------

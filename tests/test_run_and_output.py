@@ -27,9 +27,9 @@ def test_user_probe_and_file_layout(tmp_path):
     with h5py.File(out) as f:
         assert f.attrs["status"] == "completed"
         exp = json.loads(f.attrs["experiment"])
-        assert exp["kernel"]["type"] == "quadratic" and exp["dx"] == DX
+        assert exp["kernel"]["type"] == "wendland_c2" and exp["dx"] == DX  # the default preset, recommended
         plugins = json.loads(f.attrs["plugins"])
-        assert plugins["sphframe"] and plugins["kernel:quadratic"].startswith("sphframe")
+        assert plugins["sphframe"] and plugins["kernel:wendland_c2"].startswith("sphframe")
         snaps = sorted(f["snapshots"])
         times = [f["snapshots"][k].attrs["time"] for k in snaps]
         assert times[0] == 0.0 and times[-1] == pytest.approx(0.08, abs=1e-3)
@@ -49,7 +49,7 @@ def test_blow_up_is_diagnosed_and_output_kept(tmp_path):
     # a far too large CFL makes the pressure waves unstable within a few steps
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
                           [f"dx={DX}", "time.end=0.2", "time.output_interval=0.0005", "integrator.cfl=1.0",
-                           "sound_speed_coefficient=5", f"output.path={out}"])
+                           "sound_speed_coefficient=5", f"output.path={out}", "preset=paper"])
     sim = Simulation(exp)
     with pytest.raises(SimulationError) as err:
         sim.run()

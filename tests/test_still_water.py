@@ -20,7 +20,7 @@ def settled(request, tmp_path_factory):
     boundary, delta = request.param
     out = tmp_path_factory.mktemp("still") / f"{boundary}{delta}.h5"
     exp = make_experiment(
-        name="still_water", dx=DX, sound_speed_coefficient=10.0, shepard_every=30,
+        name="still_water", preset="paper", dx=DX, sound_speed_coefficient=10.0, shepard_every=30,
         scene=[{"type": "tank", "lower": [0, 0], "upper": [WIDTH, 1.5 * DEPTH]},
                {"type": "fluid_block", "lower": [0, 0], "upper": [WIDTH, DEPTH]}],
         boundary={"type": boundary}, density_diffusion=delta, viscosity={"type": "artificial", "alpha": 0.1},

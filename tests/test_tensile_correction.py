@@ -182,7 +182,7 @@ def test_the_correction_keeps_particles_apart_in_a_tiny_rotating_patch(tmp_path)
     for name, extra in (("none", []), ("on", [TERM])):
         path = tmp_path / f"{name}.h5"
         exp = load_experiment(PATCH, ["dx=0.05", "time.end=1.0", "time.output_interval=0.1",
-                                      f"output.path={path}"] + extra)
+                                      f"output.path={path}", "preset=paper"] + extra)
         Simulation(exp).run()
         closest[name] = classify(path).min_pair
     assert closest["none"] < 0.2

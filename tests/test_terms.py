@@ -107,7 +107,7 @@ def test_shorthands_and_the_terms_list_are_one_mechanism():
 
 
 def test_no_term_leaves_the_position_correction_out():
-    sim = Simulation(load_experiment(DAM, TINY))
+    sim = Simulation(load_experiment(DAM, TINY + ["preset=paper"]))  # the paper's physics has no term
     assert sim.terms == [] and not sim.use_xsph and not sim.physics.position
     assert sim.state.extra.shape == (0, sim.state.n)
 

@@ -23,14 +23,14 @@ class RenderError(ValueError):
 
 
 def _pyplot():
-    try:
-        import matplotlib
-    except ImportError:
-        raise RenderError("rendering needs matplotlib: pip install sphframe[plot]") from None
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
+    """matplotlib.pyplot on the Agg backend (sphframe.analysis.plots.pyplot); a missing matplotlib is a
+    RenderError naming the fix."""
+    from sphframe.analysis.plots import PlotError, pyplot
 
-    return plt
+    try:
+        return pyplot()
+    except PlotError:
+        raise RenderError("rendering needs matplotlib: pip install sphframe[plot]") from None
 
 
 def _open(path):

@@ -44,7 +44,10 @@ _ALL = [
            "wave propagation: Wendland C2 (h = 1.1 sqrt(2) dx), laminar + SPS, dynamic walls, "
            "delta-SPH 0.1, predictor-corrector",
            "docs/records/validation.md: a regular wave keeps 0.95-0.97 of its linear height at 1 L over the "
-           "flat flume; Saville mu 0.89 / 0.89 / 0.96 / 0.93 of the paper at dx 0.05 m with the return pump"),
+           "flat flume; on the 1:20 beach with a wall 0.93 / 0.87 / 0.83 of linear shoaling at 3 / 5 / 7 m "
+           "(paper: 0.78 / 0.59 / 0.42; dx 0.025 m); dam-break front 11.4 % RMS (paper 13.1 %) with the "
+           "pressure at the hydrostatic scale; Saville mu 0.89 / 0.89 / 0.96 / 0.93 of the paper at dx 0.05 m "
+           "with the return pump.  The default"),
     Preset("recommended_kgc", _RECOMMENDED + _KGC,
            "recommended + the kernel gradient correction of the pressure force",
            "docs/irregular.md: an irregular sea keeps 92-93 % of Hm0 from 0.5 to 1.5 Lp at Hm0/dx = 10 "
@@ -70,8 +73,9 @@ _ALL = [
 ]
 PRESETS: dict[str, Preset] = {p.name: p for p in _ALL}
 
-#: the preset an experiment starts from when it names none
-DEFAULT_PRESET = "paper"
+#: the preset an experiment starts from when it names none: the best measured for waves and for
+#: free-surface flows alike (docs/records/validation.md, "Beach and wall: the default physics")
+DEFAULT_PRESET = "recommended"
 
 
 def get_preset(name: str, where: str = "preset") -> Preset:
