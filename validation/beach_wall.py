@@ -22,7 +22,7 @@ import numpy as np
 from sphframe.analysis import linear
 from sphframe.analysis.run import read_run
 from sphframe.analysis.waves import zero_crossing
-from sphframe.flume import Flume
+from sphframe.experiment.flume import Flume
 
 
 def group_velocity(period, depth, g=linear.G):

@@ -14,7 +14,7 @@ import h5py
 import numpy as np
 
 from sphframe.analysis.run import read_run
-from sphframe.sweep import build_metrics
+from sphframe.studies.sweep import build_metrics
 
 
 def check(path):

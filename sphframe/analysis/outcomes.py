@@ -21,7 +21,7 @@ each happened, and the run's outcome, the most severe event:
 ``stable``     none of the above
 =============  =========================================================================================
 
-The run's early warnings (``stability.monitor_every``, sphframe.monitor) come with the events as
+The run's early warnings (``stability.monitor_every``, sphframe.run.monitor) come with the events as
 ``warnings``; they do not change the outcome (a run stopped by ``warnings_as_errors`` failed, so it
 is ``blew_up``).
 
@@ -147,7 +147,7 @@ def _run_events(f, attrs) -> dict:
 
 
 def read_warnings(f) -> list[tuple]:
-    """(quantity, time s, line) of each early warning in an open run file (sphframe.monitor); a run
+    """(quantity, time s, line) of each early warning in an open run file (sphframe.run.monitor); a run
     of an older sphframe, or one still running, has none."""
     if "warnings" not in f:
         return []

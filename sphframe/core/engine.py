@@ -3,7 +3,7 @@
 ``build_physics(kernel, viscosity, boundary, ctx, terms, fast_math)`` returns a :class:`Physics`
 bundle whose ``rates`` function is one ``@njit(parallel=True)`` gather loop specialised for that
 combination: the kernel's W and grad W, the viscosity's pair term (and, for SPS, its stress from a
-velocity-gradient pass), the boundary's wall force and the chosen terms (sphframe.terms folds them
+velocity-gradient pass), the boundary's wall force and the chosen terms (sphframe.core.terms folds them
 into one inlined chain: delta-SPH density diffusion and XSPH are such terms) are inlined, constants
 (h, c0, B, rho0, gravity, dimension) are frozen at build time and branches on them vanish at compile
 time.  Each thread owns particle i and only writes i's rates (gather, no scatter races); the pairs

@@ -2,7 +2,7 @@
 
 Vector quantities are stored as (dim, N) arrays, so each component is contiguous.  Every array listed
 in ``ParticleArrays.PER_PARTICLE`` is permuted together when particles are re-sorted by cell; that
-includes ``extra``, the (rows, N) per-particle fields owned by the chosen terms (sphframe.terms;
+includes ``extra``, the (rows, N) per-particle fields owned by the chosen terms (sphframe.core.terms;
 the simulation allocates its rows).
 """
 from __future__ import annotations

@@ -16,7 +16,7 @@ import yaml
 from pydantic import (AfterValidator, BaseModel, Field, PrivateAttr, ValidationError, create_model,
                       field_validator, model_validator)
 
-from sphframe.errors import ExperimentError, PluginBuildError  # noqa: F401  (re-exported: sphframe.config.ExperimentError)
+from sphframe.errors import ExperimentError, PluginBuildError  # noqa: F401  (re-exported: sphframe.experiment.config.ExperimentError)
 from sphframe.limits import MAX_FILE_BYTES, MAX_LIST_ITEMS, StrictModel, check_sampling
 from sphframe.registry import Registry, autoload_hint, get_registry
 from sphframe.experiment.files import (  # noqa: F401  (re-exported: reading and overriding experiments)

@@ -12,11 +12,11 @@
 /meta/<key>            attrs: derived quantities reported by plugins (e.g. wavemaker strokes)
 /lost, /lost_reason    the fluid particles removed (stability.lost_particles: remove)
 /warnings, /warning_quantity, /warning_text
-                       the early warnings (sphframe.monitor), written when the run ends
+                       the early warnings (sphframe.run.monitor), written when the run ends
 
 The file is flushed after every snapshot, so a run that stops (blow-up, a signal, a full disk)
-keeps all that was written.  Beside it: ``<stem>.xdmf`` (sphframe.xdmf) and, with a ``checkpoint:``
-section, ``<stem>.ckpt.h5`` (sphframe.checkpoint).
+keeps all that was written.  Beside it: ``<stem>.xdmf`` (sphframe.run.xdmf) and, with a ``checkpoint:``
+section, ``<stem>.ckpt.h5`` (sphframe.run.checkpoint).
 """
 from __future__ import annotations
 
@@ -373,7 +373,7 @@ class OutputWriter:
         self.f.create_dataset("warning_text", data=[r[7] for r in rows], dtype=h5py.string_dtype())
 
     def write_xdmf(self):
-        """``<stem>.xdmf`` beside the file: its snapshots for ParaView (sphframe.xdmf)."""
+        """``<stem>.xdmf`` beside the file: its snapshots for ParaView (sphframe.run.xdmf)."""
         if self._shape is None:
             return
         text = xdmf_text(self.path.name, *self._shape, self._snapshots)

@@ -1,6 +1,6 @@
 """The convergence advisor: run an experiment at several particle spacings (a sweep over ``dx``),
 then give each metric's apparent order, Richardson extrapolation and Grid Convergence Index
-(:mod:`sphframe.convergence`, Celik et al. 2008) and the coarsest spacing whose value lies within a
+(:mod:`sphframe.studies.convergence`, Celik et al. 2008) and the coarsest spacing whose value lies within a
 tolerance of the extrapolated one, with what it saves in wall time against the finest.
 
 ``sphframe converge EXP --metric mu --dx 0.2 0.14 0.1 0.07`` (or ``--start 0.2 --ratio 1.41
