@@ -99,3 +99,16 @@ def test_the_defaults_keep_the_wave_up_the_beach_at_dx_005(tmp_path):
 def test_acceptance_at_dx_0025(tmp_path):
     """The acceptance at dx = 0.025 m (H/dx = 4; 7,800 particles, 12-15 min on one thread), the defaults."""
     _acceptance(_heights(tmp_path, 0.025, DEFAULTS))
+
+
+@pytest.mark.validation
+def test_recommended_h15_keeps_every_gauge_within_10_percent_at_dx_0025(tmp_path):
+    """The `recommended_h15` preset at dx = 0.025 m (12 min on one thread): every gauge within 10 % of
+    linear shoaling (measured 1.00 / 0.95 / 0.94 / 0.91; H at 7 m 6 % below H at 0.8 m, where linear
+    theory has it 4 % above, so the 'grows or holds' half of the acceptance is not asserted here)."""
+    from sphframe.experiment.presets import Method
+
+    rows = _heights(tmp_path, 0.025, Method.parse("recommended_h15").overrides)
+    msg = "; ".join(f"x = {r['x']:g} m: H = {r['H']:.4f} m = {r['ratio']:.3f} x linear" for r in rows)
+    assert all(r["n_waves"] >= 1 for r in rows), msg
+    assert all(abs(r["ratio"] - 1.0) <= 0.10 for r in rows), msg

@@ -48,6 +48,13 @@ _ALL = [
            "(paper: 0.78 / 0.59 / 0.42; dx 0.025 m); dam-break front 11.4 % RMS (paper 13.1 %) with the "
            "pressure at the hydrostatic scale; Saville mu 0.89 / 0.89 / 0.96 / 0.93 of the paper at dx 0.05 m "
            "with the return pump.  The default"),
+    Preset("recommended_h15", _RECOMMENDED + ("h_factor=1.5", "boundary.layers=5"),
+           "recommended with a longer smoothing length, h = 1.5 sqrt(2) dx, and 5 layers of wall particles "
+           "to cover its support (2h = 4.2 dx)",
+           "docs/records/validation.md, 'Beach and wall: the default physics': 1.00 / 0.95 / 0.94 / 0.91 of "
+           "linear shoaling at 0.8 / 3 / 5 / 7 m at dx 0.025 m (recommended: 1.00 / 0.93 / 0.87 / 0.83); "
+           "dam-break front 10.2 % RMS; a still tank stays in 3 s (with 3 wall layers it leaked); not yet "
+           "run through the whole test suite as the default"),
     Preset("recommended_kgc", _RECOMMENDED + _KGC,
            "recommended + the kernel gradient correction of the pressure force",
            "docs/irregular.md: an irregular sea keeps 92-93 % of Hm0 from 0.5 to 1.5 Lp at Hm0/dx = 10 "
