@@ -55,17 +55,26 @@ class SegmentSpan:
     y_high: float
 
 
-def still_water_level(exp) -> float:
-    """The experiment's still-water level (m): ``still_water_level``, or the highest fluid surface."""
-    if exp.still_water_level is not None:
-        return float(exp.still_water_level)
-    tops = []
+def scene_levels(exp) -> tuple[float, float]:
+    """(still-water level, deepest water depth) in m: ``still_water_level`` and ``depth`` where the
+    experiment gives them, else from the fluid primitives (the highest surface, the deepest column)."""
+    tops, bottoms = [], []
     for _, item in expand_scene(exp.scene):
         if item.type == "fluid_block":
             tops.append(item.surface if item.surface is not None else item.upper[-1])
+            bottoms.append(item.lower[-1])
         elif item.type == "fluid_polygon":
-            tops.append(item.surface if item.surface is not None else max(p[-1] for p in item.points))
-    return float(max(tops))
+            ys = [p[-1] for p in item.points]
+            tops.append(item.surface if item.surface is not None else max(ys))
+            bottoms.append(min(ys))
+    swl = exp.still_water_level if exp.still_water_level is not None else max(tops)
+    depth = exp.depth if exp.depth is not None else max(t - b for t, b in zip(tops, bottoms))
+    return float(swl), float(depth)
+
+
+def still_water_level(exp) -> float:
+    """The experiment's still-water level (m): ``still_water_level``, or the highest fluid surface."""
+    return scene_levels(exp)[0]
 
 
 def _vertical_crossings(points: np.ndarray, closed: bool, x: float) -> list[float]:

@@ -37,7 +37,8 @@ import numba
 from numba import njit, prange
 
 from sphframe.experiment import scene as _scene
-from sphframe.experiment.config import ExperimentError, expand_scene, term_configs
+from sphframe.experiment.config import ExperimentError, term_configs
+from sphframe.experiment.geometry import scene_levels
 from sphframe.core.context import BuildContext
 from sphframe.core.engine import build_physics
 from sphframe.limits import MAX_CELLS
@@ -138,26 +139,10 @@ def instantiate(registry, family, config):
         return cls(config)
 
 
-def _scene_levels(exp):
-    """(still-water level, deepest water depth) from the fluid primitives (m)."""
-    tops, bottoms = [], []
-    for _, item in expand_scene(exp.scene):
-        if item.type == "fluid_block":
-            tops.append(item.surface if item.surface is not None else item.upper[-1])
-            bottoms.append(item.lower[-1])
-        elif item.type == "fluid_polygon":
-            ys = [p[-1] for p in item.points]
-            tops.append(item.surface if item.surface is not None else max(ys))
-            bottoms.append(min(ys))
-    swl = exp.still_water_level if exp.still_water_level is not None else max(tops)
-    depth = exp.depth if exp.depth is not None else max(t - b for t, b in zip(tops, bottoms))
-    return swl, depth
-
-
 def build_context(exp, kernel) -> BuildContext:
     """The constants every compiled loop closes over, from the experiment and the kernel's support."""
     dim = exp.dim
-    swl, depth = _scene_levels(exp)
+    swl, depth = scene_levels(exp)
     g = math.sqrt(sum(c * c for c in exp.gravity))
     grav = tuple(exp.gravity) + (0.0,) * (3 - dim)
     h = exp.h_factor * math.sqrt(dim) * exp.dx
