@@ -118,11 +118,16 @@ def _source_digest(obj) -> str:
 
 
 def _core_digest() -> str:
+    """Hash of the core sources the compiled loops are made of: this module's own builders (inlined
+    into the loops, so a change to them leaves the outer function's bytecode -- numba's only check --
+    the same) and the modules they use."""
+    import sys
+
     from sphframe import interfaces
-    from sphframe.core import context, neighbours, terms
+    from sphframe.core import context, neighbours, particles, terms
 
     digest = hashlib.sha256()
-    for mod in (context, interfaces, neighbours, terms):
+    for mod in (sys.modules[__name__], context, interfaces, neighbours, particles, terms):
         with open(inspect.getsourcefile(mod), "rb") as f:
             digest.update(f.read())
     return digest.hexdigest()
