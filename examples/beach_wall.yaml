@@ -18,12 +18,11 @@
 # one period plus half a period) and min(2 tau_w - tau(x), 10.5 s): only incident waves
 # (tests/test_beach_wall.py, docs/validation.md "Beach and wall: the default physics").
 #
-# Physics: the default preset, `recommended` (Wendland C2, h = 1.1 sqrt(2) dx, laminar + SPS, dynamic
-# walls, delta-SPH 0.1): 0.93 / 0.87 / 0.83 of linear shoaling at 3 / 5 / 7 m at dx = 0.025 m, where the
-# paper's physics (`--method paper`) keeps 0.78 / 0.59 / 0.42.  Neither meets linear shoaling within
-# 10 % at 7 m; a longer smoothing length came closest (h_factor 1.5: 0.99 / 0.91 / 0.87), but with
-# dynamic walls of 3 layers its support (4.2 dx) reaches past the wall, and a still tank leaked through
-# its bed with it (docs/records/validation.md, "Beach and wall: the default physics", has every run).
+# Physics: the default preset, `recommended_h15` (Wendland C2, h = 1.5 sqrt(2) dx, laminar + SPS,
+# dynamic walls of 5 layers, delta-SPH 0.1): 1.00 / 0.95 / 0.94 / 0.91 of linear shoaling at 0.8 / 3 /
+# 5 / 7 m at dx = 0.025 m, every gauge within 10 %; the lighter `recommended` (h = 1.1 sqrt(2) dx) keeps
+# 0.93 / 0.87 / 0.83 at 3 / 5 / 7 m and the paper's physics (`--method paper`) 0.78 / 0.59 / 0.42
+# (docs/records/validation.md, "Beach and wall: the default physics", has every run).
 #
 # Resolution: dx = 0.025 m (h/24 at the paddle, H/dx = 4; 7,800 particles): 12-15 min on one thread
 # (shared 2-core machine, 2026-12-24).  Quick look, dx = 0.05 m (2,300 particles), 1-2.5 min on one
@@ -48,7 +47,7 @@ wavemakers:
     period: 1.5                # s
     height: 0.1                # m (linear transfer function)
     ramp_periods: 1
-preset: recommended   # the default (`sphframe presets`)
+preset: recommended_h15   # the default (`sphframe presets`)
 integrator: {type: predictor_corrector, cfl: 0.2}
 xsph_epsilon: 0.0
 probes:

@@ -54,7 +54,7 @@ wavemakers:
     ramp_periods: 2            # of tp
     awas: {enabled: true}
 # The recommended settings (docs/records/validation.md: waves keep their height over several wavelengths)
-preset: recommended    # the default; the lines below are its settings, written out
+preset: recommended    # the lighter preset of the dike's record (the default is recommended_h15); the lines below are its settings
 kernel: {type: wendland_c2}
 h_factor: 1.1
 boundary: {type: dynamic}

@@ -27,8 +27,9 @@ def write(tmp_path, text, name="exp.yaml"):
 
 
 def test_good_file_validates_with_plugin_defaults(tmp_path):
-    exp = load_experiment(write(tmp_path, GOOD))  # the default preset, `recommended`
-    assert exp.preset == "recommended" and exp.kernel.type == "wendland_c2" and exp.viscosity.type == "sps"
+    exp = load_experiment(write(tmp_path, GOOD))  # the default preset, `recommended_h15`
+    assert exp.preset == "recommended_h15" and exp.kernel.type == "wendland_c2" and exp.viscosity.type == "sps"
+    assert exp.h_factor == 1.5 and exp.boundary.layers == 5
     assert exp.boundary.type == "dynamic" and exp.integrator.type == "predictor_corrector"
     paper = load_experiment(write(tmp_path, GOOD), ["preset=paper"])
     assert paper.kernel.type == "quadratic" and paper.boundary.type == "repulsive" and paper.h_factor == 0.92

@@ -91,6 +91,7 @@ def test_shepard_filter_keeps_a_uniform_density_and_smooths_a_bump(boundary):
     s.rho[i0] = 1.01 * rho0
     sim.filter_density()
     assert rho0 < s.rho[i0] < 1.005 * rho0  # the excess is spread out...
-    near = f[(np.hypot(s.pos[0, f] - s.pos[0, i0], s.pos[1, f] - s.pos[1, i0]) < sim.ctx.support) & (f != i0)]
+    # within 0.8 of the support: at its edge W_ab m_b is below rho0's last digit (Wendland, h 1.5 sqrt(2) dx)
+    near = f[(np.hypot(s.pos[0, f] - s.pos[0, i0], s.pos[1, f] - s.pos[1, i0]) < 0.8 * sim.ctx.support) & (f != i0)]
     assert len(near) > 8 and np.all(s.rho[near] > rho0)  # ...over the neighbours
     np.testing.assert_array_equal(s.rho[s.kind != 0], wall_rho)

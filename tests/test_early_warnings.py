@@ -65,8 +65,9 @@ def test_a_settled_tank_gives_no_warning_and_the_monitor_changes_nothing(tmp_pat
     result = watched.run()
     assert result.status == "completed" and result.warnings == () and capsys.readouterr().err == ""
     assert classify(tmp_path / "on.h5").warnings == []
-    reading = watched.read_monitor()  # far from every level, not just under them
-    assert reading.density < 0.02 and reading.pair > 0.8 and reading.wall == 0
+    reading = watched.read_monitor()  # far from every level, not just under them (closest pair 0.75 dx
+    # with the default preset's h = 1.5 sqrt(2) dx; a clumping patch reads 0.515 dx, monitor.py)
+    assert reading.density < 0.02 and reading.pair > 0.7 and reading.wall == 0
     assert abs(watched.energy_growth(reading)) < 0.01
     off = Simulation(tank(tmp_path / "off.h5", monitor_every=0))
     off.run()

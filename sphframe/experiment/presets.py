@@ -47,14 +47,14 @@ _ALL = [
            "flat flume; on the 1:20 beach with a wall 0.93 / 0.87 / 0.83 of linear shoaling at 3 / 5 / 7 m "
            "(paper: 0.78 / 0.59 / 0.42; dx 0.025 m); dam-break front 11.4 % RMS (paper 13.1 %) with the "
            "pressure at the hydrostatic scale; Saville mu 0.89 / 0.89 / 0.96 / 0.93 of the paper at dx 0.05 m "
-           "with the return pump.  The default"),
+           "with the return pump.  Lighter than the default (2h = 3.1 dx: about half the pairs)"),
     Preset("recommended_h15", _RECOMMENDED + ("h_factor=1.5", "boundary.layers=5"),
            "recommended with a longer smoothing length, h = 1.5 sqrt(2) dx, and 5 layers of wall particles "
            "to cover its support (2h = 4.2 dx)",
            "docs/records/validation.md, 'Beach and wall: the default physics': 1.00 / 0.95 / 0.94 / 0.91 of "
            "linear shoaling at 0.8 / 3 / 5 / 7 m at dx 0.025 m (recommended: 1.00 / 0.93 / 0.87 / 0.83); "
-           "dam-break front 10.2 % RMS; a still tank stays in 3 s (with 3 wall layers it leaked); not yet "
-           "run through the whole test suite as the default"),
+           "dam-break front 10.2 % RMS; a still tank stays in 3 s (with 3 wall layers it leaked).  The "
+           "default, since 2026-12-24"),
     Preset("recommended_kgc", _RECOMMENDED + _KGC,
            "recommended + the kernel gradient correction of the pressure force",
            "docs/irregular.md: an irregular sea keeps 92-93 % of Hm0 from 0.5 to 1.5 Lp at Hm0/dx = 10 "
@@ -81,8 +81,9 @@ _ALL = [
 PRESETS: dict[str, Preset] = {p.name: p for p in _ALL}
 
 #: the preset an experiment starts from when it names none: the best measured for waves and for
-#: free-surface flows alike (docs/records/validation.md, "Beach and wall: the default physics")
-DEFAULT_PRESET = "recommended"
+#: free-surface flows alike (docs/records/validation.md, "Beach and wall: the default physics": the
+#: only one within 10 % of linear shoaling at every gauge of the beach, the lowest dam-break front error)
+DEFAULT_PRESET = "recommended_h15"
 
 
 def get_preset(name: str, where: str = "preset") -> Preset:
