@@ -2,6 +2,7 @@
 
 /                      attrs: sphframe_version, plugins (JSON), experiment (JSON), created, run_id,
                               status ('running' | 'completed' | 'failed' | 'interrupted'), message,
+                              checkpoint_step, checkpoint_pending (the step of its checkpoint),
                               steps, time, wall_time, resumes, dim, dx, h, c0, rho0,
                               host (JSON: the machine, host_info()), host_by_segment (resumed runs)
 /particles             datasets: pid, kind, mass (static, in pid order)
@@ -254,6 +255,12 @@ class OutputWriter:
         f.create_group("probes")
         f.create_group("meta")
         f.flush()
+
+    def mark_checkpoint(self, step: int, done: bool):
+        """Name the checkpoint of step ``step`` in the file: ``checkpoint_pending`` before it is renamed
+        into place, ``checkpoint_step`` once it is (a resume checks that the two files go together)."""
+        self.f.attrs["checkpoint_step" if done else "checkpoint_pending"] = int(step)
+        self.f.flush()
 
     def write_meta(self, key: str, values: dict):
         g = self.f["meta"].require_group(key)

@@ -38,7 +38,7 @@ from sphframe.core.particles import FLUID
 from sphframe.registry import PluginError, get_registry, plugin_code
 from sphframe.run.callbacks import (Callback, Checkpoints, EarlyWarnings, ProbeSampling, Progress, RunInterrupted,
                                     SignalStop, Snapshots, StepHook)
-from sphframe.run.checkpoint import check_resume, checkpoint_path, load as load_checkpoint, save as save_checkpoint
+from sphframe.run.checkpoint import checkpoint_path, load as load_checkpoint, save as save_checkpoint, verified_resume
 from sphframe.run.model import Model, Rates, SimulationError, instantiate
 from sphframe.run.output import DiskFull, OutputError, OutputWriter, shown_path, versions
 from sphframe.run.pump import PumpRecord
@@ -267,7 +267,7 @@ class Simulation:
             if not write:
                 raise ValueError("resume=True continues an output file: it needs write=True")
             path = self.output_path()
-            saved = load_checkpoint(self, check_resume(exp, path))
+            saved = load_checkpoint(self, verified_resume(exp, path))
             self.writer = OutputWriter(path, resume=True)
             self.writer.resume_at(saved["n_snapshots"], saved["probe_rows"], numba.get_num_threads())
         elif write:
