@@ -242,3 +242,39 @@ def test_a_resume_after_the_checks_is_still_bit_for_bit(pair, tmp_path):
 
 def test_a_resume_with_a_name_too_long_is_one_line(tmp_path, capsys):
     refused(capsys, tmp_path / ("a" * 300 + ".h5"), "cannot read run file", "File name too long")
+
+
+# ---- random damage: a bit-exact resume or one line, never another result -----------------------------------
+from hypothesis import HealthCheck, given, seed, settings, strategies as st  # noqa: E402
+
+from sphframe.errors import ExperimentError  # noqa: E402
+from sphframe.run.output import OutputError  # noqa: E402
+
+
+# a fixed seed and no example database: the same examples every time; half of the damage falls into the
+# first 4 kB of a file (the superblock, the root's attributes and the first object headers)
+@seed(35)
+@settings(max_examples=32, deadline=None, database=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
+@given(which=st.sampled_from(["run.ckpt.h5", "run.h5"]),
+       where=st.one_of(st.integers(0, 4095), st.floats(0.0, 1.0, exclude_max=True)),
+       length=st.integers(1, 64), mask=st.integers(1, 255))
+def test_random_damage_resumes_bit_for_bit_or_is_refused_in_one_line(pair, tmp_path_factory, which, where, length,
+                                                                      mask):
+    cut, _, final = pair
+    out = copy_pair(cut, tmp_path_factory.mktemp("damaged"))
+    target = out.parent / which
+    raw = bytearray(target.read_bytes())
+    start = min(where, len(raw) - 1) if isinstance(where, int) else int(where * len(raw))
+    for i in range(start, min(start + length, len(raw))):
+        raw[i] ^= mask
+    target.write_bytes(bytes(raw))
+    sim = None
+    try:
+        sim = Simulation(experiment(out))
+        result = sim.run(resume=True)
+    except (OutputError, ExperimentError) as exc:  # what `sphframe run` prints as one `error:` line, exit 2
+        assert "\n" not in str(exc) and str(exc), repr(exc)
+        return
+    assert result.status == "completed"
+    assert same_state(state_of(sim), final), f"{which}: bytes {start}..{start + length} ^ {mask} gave another result"

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import errno
+import functools
 import json
 import os
 import stat
@@ -38,6 +39,29 @@ from sphframe.run.xdmf import write_xdmf_file, xdmf_path, xdmf_text
 
 class OutputError(RuntimeError):
     """The output file cannot be written or a run file cannot be read; the message says why."""
+
+
+#: what h5py raises on a damaged file (bad B-tree, attribute or heap), besides OSError
+_READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError)
+
+
+def _guarded(doing: str):
+    """Decorator of an :class:`OutputWriter` method: its h5py failure (a damaged run file, a failing
+    disk: OSError, KeyError, ValueError, RuntimeError) is one OutputError naming the file and what it
+    was ``doing``."""
+    def decorate(method):
+        @functools.wraps(method)
+        def wrapper(self, *args, **kwargs):
+            try:
+                return method(self, *args, **kwargs)
+            except OutputError:
+                raise
+            except _READ_ERRORS as exc:
+                raise OutputError(f"run file {self.writing_to}: {doing} failed ({type(exc).__name__}: "
+                                  f"{_one_line(exc)}): the file is damaged or its disk failed; restore it, or run "
+                                  f"again without --resume (--overwrite)") from None
+        return wrapper
+    return decorate
 
 
 def shown_path(path) -> Path:
@@ -237,6 +261,7 @@ class OutputWriter:
                            f"{max(free, 0) / 1e6:.3g} MB left for {self.writing_to}")
 
     # ---- metadata --------------------------------------------------------------------------------
+    @_guarded("writing the header")
     def write_header(self, experiment_json: str, version_info: dict, attrs: dict, static: dict):
         self._room(sum(np.asarray(v).nbytes for v in static.values()) + len(experiment_json), "the header")
         f = self.f
@@ -256,23 +281,46 @@ class OutputWriter:
         f.create_group("meta")
         f.flush()
 
+    @_guarded("naming the checkpoint")
     def mark_checkpoint(self, step: int, done: bool):
         """Name the checkpoint of step ``step`` in the file: ``checkpoint_pending`` before it is renamed
         into place, ``checkpoint_step`` once it is (a resume checks that the two files go together)."""
         self.f.attrs["checkpoint_step" if done else "checkpoint_pending"] = int(step)
         self.f.flush()
 
+    @_guarded("writing the metadata")
     def write_meta(self, key: str, values: dict):
         g = self.f["meta"].require_group(key)
         for k, v in values.items():
             g.attrs[k] = v
 
+    @_guarded("reopening it to resume")
     def resume_at(self, n_snapshots: int, probe_rows: dict[str, int], threads: int | None = None):
         """Continue the file from a checkpoint taken when it held ``n_snapshots`` snapshots and
         ``probe_rows[name]`` rows of each probe: what was written after it goes, so that nothing is
         written twice.  ``threads``: this segment's numba threads, appended to the attribute
         ``threads_by_segment`` (the first segment's count is the header's ``threads``); this
         machine is appended to ``host_by_segment`` (JSON list, starting with the header's ``host``)."""
+        try:
+            self._resume_at(n_snapshots, probe_rows, threads)
+        except BaseException:
+            try:
+                self.f.close()
+            finally:
+                self.f = None
+            raise
+
+    def _resume_at(self, n_snapshots, probe_rows, threads):
+        a = self.f.attrs  # the attributes first: a file that cannot take them loses nothing
+        a["status"] = "running"
+        a["message"] = ""
+        a["resumes"] = int(a.get("resumes", 0)) + 1
+        if threads is not None:
+            before = str(a.get("threads_by_segment", a.get("threads", "")))
+            a["threads_by_segment"] = f"{before},{int(threads)}" if before else str(int(threads))
+        hosts = json.loads(a.get("host_by_segment", "[]")) or ([json.loads(a["host"])] if "host" in a else [])
+        a["host_by_segment"] = json.dumps(hosts + [host_info()])
+        self.f.flush()
         snaps = self.f["snapshots"]
         for key in list(snaps):
             if int(key) >= n_snapshots:
@@ -283,18 +331,10 @@ class OutputWriter:
             ds = self._probes[name] = self.f["probes"][name]
             ds.resize(rows, axis=0)
             self._buffers[name] = []
-        self.f.attrs["status"] = "running"
-        self.f.attrs["message"] = ""
-        self.f.attrs["resumes"] = int(self.f.attrs.get("resumes", 0)) + 1
-        if threads is not None:
-            before = str(self.f.attrs.get("threads_by_segment", self.f.attrs.get("threads", "")))
-            self.f.attrs["threads_by_segment"] = f"{before},{int(threads)}" if before else str(int(threads))
-        hosts = json.loads(self.f.attrs.get("host_by_segment", "[]")) or (
-            [json.loads(self.f.attrs["host"])] if "host" in self.f.attrs else [])
-        self.f.attrs["host_by_segment"] = json.dumps(hosts + [host_info()])
         self.f.flush()
 
     # ---- data ------------------------------------------------------------------------------------
+    @_guarded("writing a snapshot")
     def snapshot(self, step: int, time: float, fields: dict):
         self._room(sum(v.nbytes for v in fields.values()) + 16 * 1024, f"snapshot {self.n_snapshots}")
         key = f"{self.n_snapshots:06d}"
@@ -311,11 +351,13 @@ class OutputWriter:
         if self._tmp is None:  # (an overwrite's XDMF file is written when its file is in place)
             self.write_xdmf()
 
+    @_guarded("flushing")
     def flush(self):
         """Probe rows and everything else to disk."""
         self.flush_probes()
         self.f.flush()
 
+    @_guarded("adding a probe")
     def add_probe(self, probe):
         cols = list(probe.columns())
         ds = self.f["probes"].create_dataset(probe.name, shape=(0, 1 + len(cols)),
@@ -337,6 +379,7 @@ class OutputWriter:
         if len(self._buffers[name]) >= 256:
             self._flush_probe(name)
 
+    @_guarded("writing probe rows")
     def _flush_probe(self, name, check: bool = True):
         rows = self._buffers[name]
         if not rows:
@@ -353,6 +396,7 @@ class OutputWriter:
         for name in self._probes:
             self._flush_probe(name, check)
 
+    @_guarded("writing the lost table")
     def write_lost(self, rows):
         """The ``lost`` table: one row per removed fluid particle (time s, step, pid, x, y, z m) and
         the reason in ``lost_reason`` (stability.lost_particles: remove); empty when none was."""
@@ -365,6 +409,7 @@ class OutputWriter:
         ds.attrs["units"] = json.dumps(["s", "-", "-", "m", "m", "m"])
         self.f.create_dataset("lost_reason", data=[r[6] for r in rows], dtype=h5py.string_dtype())
 
+    @_guarded("writing the warnings table")
     def write_warnings(self, rows):
         """The ``warnings`` table: one row per early warning (time s, step, value, x, y, z m), the
         quantity in ``warning_quantity`` and the printed line in ``warning_text``; empty when none was."""
@@ -400,10 +445,19 @@ class OutputWriter:
             message += (f" (not moved over {self.path}, which another run is writing: this run's "
                         f"file is {self._tmp})")
             self.path, self._tmp = self._tmp, None
-        self.f.attrs["status"] = status
-        self.f.attrs["message"] = message
-        for k, v in attrs.items():
-            self.f.attrs[k] = v
+        try:
+            self.f.attrs["status"] = status
+            self.f.attrs["message"] = message
+            for k, v in attrs.items():
+                self.f.attrs[k] = v
+        except _READ_ERRORS as exc:  # a damaged file: closed all the same, then said
+            try:
+                self.f.close()
+            except _READ_ERRORS:
+                pass
+            self.f = None
+            raise OutputError(f"run file {self.writing_to}: cannot mark it {status} ({type(exc).__name__}: "
+                              f"{_one_line(exc)}): the file is damaged or its disk failed") from None
         self.f.close()
         self.f = None
         if self._tmp is not None:
@@ -427,10 +481,6 @@ def open_run(path):
         if not _lock_failed(exc):
             raise
         return h5py.File(path, "r", locking=False)
-
-
-#: what h5py raises on a damaged file (bad B-tree, attribute or heap), besides OSError
-_READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError)
 
 
 @contextmanager

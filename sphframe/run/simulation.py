@@ -268,8 +268,9 @@ class Simulation:
                 raise ValueError("resume=True continues an output file: it needs write=True")
             path = self.output_path()
             saved = load_checkpoint(self, verified_resume(exp, path))
-            self.writer = OutputWriter(path, resume=True)
-            self.writer.resume_at(saved["n_snapshots"], saved["probe_rows"], numba.get_num_threads())
+            writer = OutputWriter(path, resume=True)
+            writer.resume_at(saved["n_snapshots"], saved["probe_rows"], numba.get_num_threads())  # closes on failure
+            self.writer = writer
         elif write:
             overwrite = exp.output.overwrite if self._overwrite is None else self._overwrite
             self.writer = OutputWriter(self.output_path(), overwrite=overwrite)
