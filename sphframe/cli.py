@@ -4,20 +4,62 @@ Errors in the user's input (experiment, overrides, existing output, a refused re
 raised by plugin code while a run is built (PluginBuildError: the plugin, its distribution and the
 message) print one clear message and exit with status 2 (``run --debug`` and ``validate --debug``
 also print the traceback); a run that blows up or fills the disk prints the diagnostic and exits
-with status 3 (its output file keeps everything written so far); a run stopped by SIGTERM / SIGINT
-exits with 143 / 130 and says how to resume it.
+with status 3 (its output file keeps everything written so far); a command stopped by SIGTERM / SIGINT
+exits with 143 / 130 after one line (a run says how to resume it).  Both signals are caught from the
+first instruction on: a run stopped while it is built or compiled marks its run file ``interrupted``
+(or has written none yet).
 """
 from __future__ import annotations
 
-import argparse
-import json
+import os
+import signal
 import sys
-import textwrap
-import traceback
 
-from sphframe.experiment.config import ExperimentError, load_experiment
-from sphframe.studies.sweep import fmt_duration as _fmt_time
-from sphframe.experiment.presets import PRESETS
+from sphframe.errors import Interrupted
+
+
+def _stop_at_once(signum, frame):
+    raise Interrupted(f"interrupted by {signal.Signals(signum).name}", signum)
+
+
+def _catch_signals() -> dict:
+    """SIGTERM and SIGINT raise :class:`~sphframe.errors.Interrupted` from now on; the previous handlers."""
+    return {sig: signal.signal(sig, _stop_at_once) for sig in (signal.SIGTERM, signal.SIGINT)}
+
+
+def _interrupted(exc) -> int:
+    """One line for a command a signal stopped; its exit status, 128 + the signal."""
+    signum = getattr(exc, "signum", signal.SIGINT)  # a bare KeyboardInterrupt: Ctrl-C under other handlers
+    print(f"\ninterrupted by {signal.Signals(signum).name}; what was written so far is kept", file=sys.stderr)
+    return 128 + signum
+
+
+def _is_the_command() -> bool:
+    """This process is ``sphframe ...`` or ``python -m sphframe.cli`` (not a program importing the module,
+    nor a worker process it started)."""
+    if __name__ == "__main__":
+        return True
+    if os.path.basename(sys.argv[0] if sys.argv else "") != "sphframe":
+        return False
+    import multiprocessing
+
+    return multiprocessing.parent_process() is None
+
+
+if _is_the_command():  # from its first instruction on: the imports below take most of a second
+    _catch_signals()
+try:
+    import argparse
+    import json
+    import textwrap
+    import threading
+    import traceback
+
+    from sphframe.experiment.config import ExperimentError, load_experiment
+    from sphframe.studies.sweep import fmt_duration as _fmt_time
+    from sphframe.experiment.presets import PRESETS
+except Interrupted as _exc:
+    sys.exit(_interrupted(_exc))
 
 
 def progress_line(info) -> str:
@@ -111,7 +153,7 @@ def _load(args):
 def cmd_run(args) -> int:
     from sphframe.run.checkpoint import check_resume
     from sphframe.run.output import DiskFull
-    from sphframe.run.simulation import RunInterrupted, Simulation, SimulationError, output_path_of
+    from sphframe.run.simulation import Simulation, SimulationError, output_path_of
 
     exp = _load(args)
     if args.resume:
@@ -136,9 +178,15 @@ def cmd_run(args) -> int:
     except DiskFull as exc:
         print(f"\nrun stopped: {exc}; output so far kept in {sim.output_path()} (status failed)", file=sys.stderr)
         return 3
-    except RunInterrupted as exc:
-        if exc.checkpoint is not None:
-            how = f"checkpoint {exc.checkpoint}; resume with: {_resume_command(args)}"
+    except Interrupted as exc:  # RunInterrupted, or a signal while the file was being opened
+        ckpt = getattr(exc, "checkpoint", None)
+        if sim.writer is None:
+            print(f"\n{exc}: no run file written yet", file=sys.stderr)
+            return 128 + exc.signum
+        if ckpt is not None:
+            how = f"checkpoint {ckpt}; resume with: {_resume_command(args)}"
+        elif exp.checkpoint is not None:
+            how = "no checkpoint yet: run it again (--overwrite)"
         else:
             how = "no checkpoint (add a `checkpoint:` section to make a run resumable)"
         print(f"\n{exc}: output so far kept in {sim.output_path()}; {how}", file=sys.stderr)
@@ -658,6 +706,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """``sphframe ...``; SIGTERM and SIGINT raise :class:`~sphframe.errors.Interrupted` while it runs (a
+    run's own handlers take over while it steps), one line and exit 128 + signal; the previous handlers
+    return at the end."""
+    if threading.current_thread() is not threading.main_thread():  # (signals reach the main thread only)
+        return _main(argv)
+    previous = _catch_signals()
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:  # before a command's own handling: while its modules are imported
+        return _interrupted(exc)
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old if old is not None else signal.SIG_DFL)
+
+
+def _main(argv=None) -> int:
     from sphframe.analysis.plots import PlotError
     from sphframe.analysis.run import RunAnalysisError
     from sphframe.run.output import OutputError
@@ -684,9 +748,8 @@ def main(argv=None) -> int:
         text = str(exc).encode("utf-8", "backslashreplace").decode("utf-8")
         print(f"error: {text}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("\ninterrupted; output so far kept", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
 
 
 if __name__ == "__main__":  # pragma: no cover

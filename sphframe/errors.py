@@ -17,3 +17,13 @@ class PluginBuildError(ExperimentError):
 class SetupWarning(UserWarning):
     """A run that will go but may not be what was meant, found while it is built (e.g. a wave
     higher than its depth can carry); ``sphframe run`` prints it as one ``warning: ...`` line."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """SIGTERM or SIGINT stopped sphframe (``signum``: the signal).  ``sphframe ...`` raises it from
+    its first instruction on (so that a run being built or compiled stops at once, its file, if it
+    has one yet, marked ``interrupted``) and exits with 128 + signum after one line."""
+
+    def __init__(self, message: str, signum: int):
+        super().__init__(message)
+        self.signum = signum

@@ -7,7 +7,13 @@ compiled once per worker)."""
 from __future__ import annotations
 
 import json
+import os
 import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import h5py
 import numpy as np
@@ -278,3 +284,38 @@ def test_random_damage_resumes_bit_for_bit_or_is_refused_in_one_line(pair, tmp_p
         return
     assert result.status == "completed"
     assert same_state(state_of(sim), final), f"{which}: bytes {start}..{start + length} ^ {mask} gave another result"
+
+
+# ---- signals from the first instruction ---------------------------------------------------------------------
+def _command(out, console: bool):
+    script = Path(sys.executable).parent / "sphframe"
+    head = [str(script)] if console and script.exists() else [sys.executable, "-m", "sphframe.cli"]
+    return head + ["run", str(DAM), "-q", *[a for s in SETS for a in ("--set", s)], "-o", str(out)]
+
+
+@pytest.mark.parametrize("sig,when,console", [
+    (signal.SIGTERM, 0.3, False),
+    (signal.SIGINT, 0.3, True),
+    (signal.SIGTERM, "file", True),
+    (signal.SIGINT, "file", False),
+], ids=["term-0.3s", "int-0.3s-console", "term-file-console", "int-file"])
+def test_a_signal_during_start_up_is_one_line_and_an_interrupted_file(tmp_path, sig, when, console):
+    out = tmp_path / "early.h5"
+    env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
+    proc = subprocess.Popen(_command(out, console), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    if when == "file":  # the run file is open: the run is being set up or compiles its first step
+        while not out.exists() and proc.poll() is None and time.monotonic() - t0 < 60:
+            time.sleep(0.005)
+        time.sleep(0.05)
+    else:
+        time.sleep(when)
+    assert proc.poll() is None, proc.communicate()
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert proc.returncode == 128 + sig, err
+    assert len(lines) == 1 and "Traceback" not in err and signal.Signals(sig).name in lines[0], err
+    if when == "file" or out.exists():
+        with h5py.File(out) as f:
+            assert f.attrs["status"] == "interrupted", dict(f.attrs)

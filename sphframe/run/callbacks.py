@@ -36,20 +36,20 @@ from pathlib import Path
 import numpy as np
 
 from sphframe.core.particles import LOST
+from sphframe.errors import Interrupted
 from sphframe.run.checkpoint import checkpoint_path
 from sphframe.run.monitor import advice, crossed_levels
 
 EPS = 1e-12  # s: a time within EPS of a scheduled time has reached it
 
 
-class RunInterrupted(KeyboardInterrupt):
-    """The run stopped at a step boundary on SIGTERM or SIGINT; its file is marked ``interrupted``.
-    ``signum``: the signal; ``checkpoint``: the checkpoint to resume from (None without a
-    ``checkpoint:`` section)."""
+class RunInterrupted(Interrupted):
+    """The run stopped on SIGTERM or SIGINT (at a step boundary, or at once before its first step was
+    done); its file is marked ``interrupted``.  ``signum``: the signal; ``checkpoint``: the checkpoint
+    to resume from (None without a ``checkpoint:`` section, or before the first one)."""
 
     def __init__(self, message: str, signum: int, checkpoint: Path | None = None):
-        super().__init__(message)
-        self.signum = signum
+        super().__init__(message, signum)
         self.checkpoint = checkpoint
 
 
@@ -161,7 +161,9 @@ class Checkpoints(Callback):
 class SignalStop(Callback):
     """While the run is in the main thread, SIGTERM and SIGINT stop it at the next step boundary (a
     checkpoint first, with a ``checkpoint:`` section, then :class:`RunInterrupted`); a second signal
-    raises RunInterrupted at once.  The previous handlers return at the end."""
+    raises RunInterrupted at once, and so does a signal before the run's first step is done (it holds
+    the loop's compilation, up to a minute: nothing is lost by stopping in it, and a resumed run keeps
+    the checkpoint it resumed from).  The previous handlers return at the end."""
 
     def __init__(self):
         self.signum = None
@@ -171,11 +173,16 @@ class SignalStop(Callback):
         self.signum = None
         if threading.current_thread() is not threading.main_thread():
             return
+        first_step = sim.step_count
+        resumed_from = checkpoint_path(sim.writer.path) if resumed and sim.writer is not None else None
 
         def handler(signum, frame):
+            name = signal.Signals(signum).name
             if self.signum is not None:
-                raise RunInterrupted(f"stopped at once by a second {signal.Signals(signum).name} at t = "
-                                     f"{sim.time:.6g} s", signum=signum)
+                raise RunInterrupted(f"stopped at once by a second {name} at t = {sim.time:.6g} s", signum=signum)
+            if sim.step_count == first_step:
+                raise RunInterrupted(f"interrupted by {name} before the first step was done (while compiling), at "
+                                     f"t = {sim.time:.6g} s", signum=signum, checkpoint=resumed_from)
             self.signum = signum
 
         self._previous = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}
