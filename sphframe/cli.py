@@ -39,15 +39,29 @@ def _is_the_command() -> bool:
     nor a worker process it started)."""
     if __name__ == "__main__":
         return True
-    if os.path.basename(sys.argv[0] if sys.argv else "") != "sphframe":
-        return False
+    return os.path.basename(sys.argv[0] if sys.argv else "") == "sphframe" and not _in_a_child_process()
+
+
+def _in_a_child_process() -> bool:
+    """Started by multiprocessing (its name is set before the parent's main module is imported again;
+    ``parent_process()`` only after)."""
     import multiprocessing
 
-    return multiprocessing.parent_process() is None
+    return multiprocessing.current_process().name != "MainProcess"
+
+
+def _is_a_worker_of_the_command() -> bool:
+    """This process was started by ``sphframe ...`` (a sweep's Dask worker, which imports the command's
+    main module first)."""
+    if __name__ == "__mp_main__":
+        return True
+    return os.path.basename(sys.argv[0] if sys.argv else "") == "sphframe" and _in_a_child_process()
 
 
 if _is_the_command():  # from its first instruction on: the imports below take most of a second
     _catch_signals()
+elif _is_a_worker_of_the_command():  # Ctrl-C reaches the whole process group: the command stops its workers
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 try:
     import argparse
     import json

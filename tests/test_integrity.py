@@ -319,3 +319,57 @@ def test_a_signal_during_start_up_is_one_line_and_an_interrupted_file(tmp_path, 
     if when == "file" or out.exists():
         with h5py.File(out) as f:
             assert f.attrs["status"] == "interrupted", dict(f.attrs)
+
+
+# ---- Ctrl-C on a sweep ----------------------------------------------------------------------------------------
+def test_ctrl_c_on_a_sweep_stops_its_cluster_in_seconds_and_keeps_the_finished_points(tmp_path):
+    """SIGINT to the sweep's process group (what a terminal's Ctrl-C sends) once the first of 200 points
+    is done: the workers ignore it, the sweep closes its cluster and exits 130 with one line."""
+    import csv
+    import threading
+
+    ends = ",".join(f"{0.003 + i * 1e-6:.6f}" for i in range(200))
+    out = tmp_path / "sw"
+    cmd = [sys.executable, "-m", "sphframe.cli", "sweep", str(DAM), "--set", "dx=0.0073", "--set",
+           "time.output_interval=0.001", "--grid", f"time.end={ends}", "-o", str(out), "--workers", "2"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1", "NUMBA_NUM_THREADS": "1"})
+    first = threading.Event()
+
+    def read():
+        for line in proc.stdout:
+            if line.startswith("[") and "/200]" in line:
+                first.set()
+
+    threading.Thread(target=read, daemon=True).start()
+    try:
+        first.wait(90)
+        assert proc.poll() is None, proc.stderr.read()
+        os.killpg(proc.pid, signal.SIGINT)
+        t0 = time.monotonic()
+        err = proc.stderr.read()
+        proc.wait(30)
+        took = time.monotonic() - t0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert proc.returncode == 130 and took < 15, (proc.returncode, took, err[-2000:])
+    assert len(lines) == 1 and "Traceback" not in err and "SIGINT" in lines[0], err[-2000:]
+    for _ in range(50):  # the workers went with the cluster
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError("processes of the sweep outlived it")
+    with open(out / "results.csv") as f:
+        rows = list(csv.DictReader(f))
+    done = [r for r in rows if r["status"] == "completed"]
+    assert len(rows) == 200 and done, "the first point's row was not kept"
+    finals = [p for p in (out / "runs").glob("*.h5") if not p.name.endswith(".partial.h5")]
+    assert {r["key"] for r in done} <= {p.stem for p in finals}
+    for p in finals:  # every finished run file is whole: a rerun takes it from the cache
+        with h5py.File(p) as f:
+            assert f.attrs["status"] == "completed"

@@ -39,7 +39,10 @@ import itertools
 import json
 import math
 import os
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -47,6 +50,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from sphframe.errors import Interrupted
 from sphframe.experiment.config import ExperimentError, apply_override, format_errors, read_file, term_configs, validate
 from sphframe.experiment.files import parse_message, load_yaml
 
@@ -474,17 +478,53 @@ def _lock(out: Path):
 
 
 # ---- Dask ----------------------------------------------------------------------------------------
+@contextmanager
+def _signals_deferred():
+    """SIGTERM and SIGINT wait until the block is done, then raise :class:`Interrupted` (a Dask cluster
+    stopped half started or half closed cannot be closed, and its processes outlive the sweep); a
+    second signal raises at once.  Only in the main thread (elsewhere the block just runs)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    got: list[int] = []
+
+    def handler(signum, frame):
+        if got:
+            raise Interrupted(f"interrupted by a second {signal.Signals(signum).name}", signum)
+        got.append(signum)
+
+    previous = {sig: signal.signal(sig, handler) for sig in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        yield
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old if old is not None else signal.SIG_DFL)
+    if got:
+        raise Interrupted(f"interrupted by {signal.Signals(got[0]).name}", got[0])
+
+
 class _Cluster:
     """A Dask client on a LocalCluster (numba pinned in each worker before it loads) or on the
-    scheduler at ``address``; a worker that dies is retried once."""
+    scheduler at ``address``; a worker that dies is retried once.  A signal while the cluster starts
+    or closes takes effect when that is done (:func:`_signals_deferred`).  (The worker processes of
+    ``sphframe sweep`` ignore SIGINT, see sphframe.cli: a Ctrl-C, which reaches the whole process group,
+    stops the sweep, which closes the cluster.)"""
 
     def __init__(self, workers: int, threads: int, address: str | None = None, dashboard: str | None = None):
+        self.cluster = self.client = None
+        try:
+            with _signals_deferred():
+                self._start(workers, threads, address, dashboard)
+        except Interrupted:
+            self.close()
+            raise
+
+    def _start(self, workers, threads, address, dashboard):
         import logging
 
         import dask
         from distributed import Client, LocalCluster
 
-        self.cluster = None
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
             if address:
                 self.client = Client(address)
@@ -501,9 +541,11 @@ class _Cluster:
                 self.client = Client(self.cluster)
 
     def close(self):
-        self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        with _signals_deferred():
+            if self.client is not None:
+                self.client.close()
+            if self.cluster is not None:
+                self.cluster.close()
 
 
 def _submit(client, points, runs: Path, threads: int):
