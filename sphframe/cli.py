@@ -532,8 +532,62 @@ METHOD_HELP = ("the physics: a preset (" + ", ".join(PRESETS) + "; `sphframe pre
                "says, or label:path=value,... of one's own; --set lines go on top")
 
 
+def _shown(text: str) -> str:
+    return text if len(text) <= 40 else f"{text[:37]}... ({len(text):,} characters)"
+
+
+def _int(text: str) -> int:
+    """A whole number of the command line (``type=int``): at most MAX_INT_DIGITS digits, within 64 bits."""
+    from sphframe.limits import MAX_INT_DIGITS
+
+    digits = len(text.strip().lstrip("+-").replace("_", ""))
+    if digits > MAX_INT_DIGITS:
+        raise argparse.ArgumentTypeError(f"a number of {digits:,} digits: at most {MAX_INT_DIGITS} are allowed")
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {_shown(text)!r}") from None
+    if abs(value) > 2**63 - 1:
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is out of range (at most 2**63 - 1 in size)")
+    return value
+
+
+def _float(text: str) -> float:
+    """A number of the command line (``type=float``): finite (1e999 overflows to infinity: refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {_shown(text)!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is not a finite number")
+    return value
+
+
+def _int_within(low: int, high: int):
+    def parse(text: str) -> int:
+        value = _int(text)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value} is outside {low}..{high}")
+        return value
+
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``error: sphframe run: argument --n1: ... (see sphframe run
+    --help)``, exit 2) and bounded numbers for ``type=int`` / ``type=float`` (:func:`_int`, :func:`_float`)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("type", int, _int)
+        self.register("type", float, _float)
+
+    def error(self, message):
+        self.exit(2, f"error: {self.prog}: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
+    p = _Parser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run an experiment file",
                        description="Runs EXPERIMENT and writes its run file (HDF5).  Where the run file goes: "
@@ -626,7 +680,7 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("run", help="run output (HDF5)")
     rd.add_argument("--field", choices=("velocity", "pressure"), default="velocity",
                     help="colour the fluid by |v| (m/s) or p (Pa)")
-    rd.add_argument("--every", type=int, default=1, help="render every N-th snapshot")
+    rd.add_argument("--every", type=_int_within(1, 2**63 - 1), default=1, help="render every N-th snapshot")
     rd.add_argument("--out", "-o", default=None, help="output folder (default <run>_frames next to the run)")
     rd.add_argument("--probes", action="store_true", help="plot the probe time series (instead of frames)")
     rd.add_argument("--snapshots", action="store_true", help="with --probes: render the frames as well")
@@ -634,7 +688,7 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--ylim", type=float, nargs=2, default=None, metavar=("MIN", "MAX"), help="view y range (m)")
     rd.add_argument("--vmin", type=float, default=None, help="colour scale minimum (m/s or Pa)")
     rd.add_argument("--vmax", type=float, default=None, help="colour scale maximum (m/s or Pa)")
-    rd.add_argument("--dpi", type=int, default=120, help="resolution (dots per inch)")
+    rd.add_argument("--dpi", type=_int_within(10, 1200), default=120, help="resolution (dots per inch, 10 to 1200)")
     rd.set_defaults(func=cmd_render)
     st = sub.add_parser("study", help="accuracy against cost over resolutions and methods (CSV + Pareto PNG)")
     st.add_argument("scene", choices=("dam_break", "still_water", "saville"))

@@ -269,3 +269,24 @@ def test_resume_in_a_read_only_folder_is_refused_before_the_file_is_touched(tmp_
     assert "\n" not in str(caught.value) and run.read_bytes() == before
     monkeypatch.setattr(output.os, "access", real)
     output.OutputWriter(run, resume=True).f.close()  # a writable folder: reopened to append
+
+
+# ---- numbers of the command line ---------------------------------------------------------------------
+@pytest.mark.parametrize("argv,fragment", [
+    (["analyse", "run.h5", "--n1", HUGE], "argument --n1: a number of 5,000 digits: at most 100 are allowed"),
+    (["sweep", "exp.yaml", "--workers", "9" * 30], "argument --workers: 999999999999999999999999999999 is out of range"),
+    (["render", "run.h5", "--dpi", "9" * 25], "argument --dpi:"),
+    (["render", "run.h5", "--dpi", "100000"], "argument --dpi: 100000 is outside 10..1200"),
+    (["run", "exp.yaml", "--progress-every", "1e999"], "argument --progress-every: 1e999 is not a finite number"),
+    (["analyse", "run.h5", "--period", "nan"], "argument --period/-T: nan is not a finite number"),
+    (["converge", "exp.yaml", "--dx", "0.1", "1" + "0" * 400], "is not a finite number"),
+    (["analyse", "run.h5", "--n2", "two"], "argument --n2: expected a whole number, got 'two'"),
+], ids=["int-digits", "int-64-bit", "dpi-64-bit", "dpi-range", "float-overflow", "nan", "float-from-int-text",
+        "not-a-number"])
+def test_numeric_options_out_of_range_are_one_line(capsys, argv, fragment):
+    with pytest.raises(SystemExit) as caught:
+        main(argv)
+    err = capsys.readouterr().err
+    assert caught.value.code == 2 and err.startswith("error: sphframe") and err.count("\n") == 1, err
+    assert fragment in err and "Traceback" not in err and "usage:" not in err, err
+    assert len(err) < 300, err  # the value is shortened, not echoed
