@@ -680,7 +680,7 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("run", help="run output (HDF5)")
     rd.add_argument("--field", choices=("velocity", "pressure"), default="velocity",
                     help="colour the fluid by |v| (m/s) or p (Pa)")
-    rd.add_argument("--every", type=_int_within(1, 2**63 - 1), default=1, help="render every N-th snapshot")
+    rd.add_argument("--every", type=int, default=1, help="render every N-th snapshot")
     rd.add_argument("--out", "-o", default=None, help="output folder (default <run>_frames next to the run)")
     rd.add_argument("--probes", action="store_true", help="plot the probe time series (instead of frames)")
     rd.add_argument("--snapshots", action="store_true", help="with --probes: render the frames as well")

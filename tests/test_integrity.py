@@ -293,23 +293,38 @@ def _command(out, console: bool):
     return head + ["run", str(DAM), "-q", *[a for s in SETS for a in ("--set", s)], "-o", str(out)]
 
 
+def _catches_sigterm(pid) -> bool:
+    """The process has a handler for SIGTERM (Python has none of its own): sphframe's first instruction ran."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            caught = next(int(line.split()[1], 16) for line in f if line.startswith("SigCgt:"))
+    except (OSError, StopIteration):
+        return False
+    return bool(caught >> (signal.SIGTERM - 1) & 1)
+
+
 @pytest.mark.parametrize("sig,when,console", [
-    (signal.SIGTERM, 0.3, False),
-    (signal.SIGINT, 0.3, True),
+    (signal.SIGTERM, "first", False),
+    (signal.SIGINT, "first", True),
     (signal.SIGTERM, "file", True),
     (signal.SIGINT, "file", False),
-], ids=["term-0.3s", "int-0.3s-console", "term-file-console", "int-file"])
+], ids=["term-first", "int-first-console", "term-file-console", "int-file"])
 def test_a_signal_during_start_up_is_one_line_and_an_interrupted_file(tmp_path, sig, when, console):
+    """``first``: as soon as sphframe's handlers are in place (before its imports; where /proc cannot
+    tell, 0.3 s after the start), ``file``: once the run file exists (the run is set up or compiles)."""
     out = tmp_path / "early.h5"
     env = {**os.environ, "NUMBA_NUM_THREADS": "1"}
     proc = subprocess.Popen(_command(out, console), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t0 = time.monotonic()
-    if when == "file":  # the run file is open: the run is being set up or compiles its first step
+    if when == "file":
         while not out.exists() and proc.poll() is None and time.monotonic() - t0 < 60:
             time.sleep(0.005)
         time.sleep(0.05)
+    elif os.path.exists(f"/proc/{proc.pid}/status"):
+        while not _catches_sigterm(proc.pid) and proc.poll() is None and time.monotonic() - t0 < 60:
+            time.sleep(0.001)
     else:
-        time.sleep(when)
+        time.sleep(0.3)
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)

@@ -45,7 +45,7 @@ import h5py
 import numpy as np
 
 from sphframe.experiment.reference import without_references
-from sphframe.run.output import _READ_ERRORS, DiskFull, OutputError, damage, free_bytes, is_locked
+from sphframe.run.output import READ_ERRORS, DiskFull, OutputError, damage, free_bytes, is_locked
 
 FORMAT = 2  #: 2: digests of every dataset and attribute (1: none)
 #: model attributes a checkpoint holds besides the particle and rates arrays (group /sim/)
@@ -296,14 +296,14 @@ def read_checkpoint(path) -> Stored:
         if is_locked(exc):
             raise ResumeError(f"--resume: checkpoint {path} is held open by another process: wait for it") from None
         raise damaged(path, "not a readable HDF5 file: truncated or overwritten") from None
-    except _READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise damaged(path, f"not a readable HDF5 file: {type(exc).__name__}") from None
     try:
         with f:
             return _verified(path, f)
     except ResumeError:
         raise
-    except _READ_ERRORS as exc:  # h5py on a damaged B-tree, heap or attribute; JSON that does not parse
+    except READ_ERRORS as exc:  # h5py on a damaged B-tree, heap or attribute; JSON that does not parse
         raise damaged(path, f"unreadable: {type(exc).__name__}") from None
 
 
@@ -442,7 +442,7 @@ def verified_resume(exp, output) -> Stored:
             raise ResumeError(f"--resume: {output} is being written by another run (it holds the file's "
                               f"lock)") from None
         raise ResumeError(f"--resume: {damage(output, exc)}") from None
-    except _READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise ResumeError(f"--resume: {output} is not a readable HDF5 run file ({type(exc).__name__}): "
                           f"restore it, or run again without --resume (--overwrite)") from None
     try:
@@ -450,7 +450,7 @@ def verified_resume(exp, output) -> Stored:
             return _check_file(exp, output, ckpt, f)
     except ResumeError:
         raise
-    except _READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise ResumeError(f"--resume: run file {output} is damaged ({type(exc).__name__} reading it): restore it, "
                           f"or run again without --resume (--overwrite)") from None
 

@@ -42,7 +42,7 @@ class OutputError(RuntimeError):
 
 
 #: what h5py raises on a damaged file (bad B-tree, attribute or heap), besides OSError
-_READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError)
+READ_ERRORS = (OSError, KeyError, ValueError, TypeError, RuntimeError)
 
 
 def _guarded(doing: str):
@@ -56,7 +56,7 @@ def _guarded(doing: str):
                 return method(self, *args, **kwargs)
             except OutputError:
                 raise
-            except _READ_ERRORS as exc:
+            except READ_ERRORS as exc:
                 raise OutputError(f"run file {self.writing_to}: {doing} failed ({type(exc).__name__}: "
                                   f"{_one_line(exc)}): the file is damaged or its disk failed; restore it, or run "
                                   f"again without --resume (--overwrite)") from None
@@ -450,10 +450,10 @@ class OutputWriter:
             self.f.attrs["message"] = message
             for k, v in attrs.items():
                 self.f.attrs[k] = v
-        except _READ_ERRORS as exc:  # a damaged file: closed all the same, then said
+        except READ_ERRORS as exc:  # a damaged file: closed all the same, then said
             try:
                 self.f.close()
-            except _READ_ERRORS:
+            except READ_ERRORS:
                 pass
             self.f = None
             raise OutputError(f"run file {self.writing_to}: cannot mark it {status} ({type(exc).__name__}: "
@@ -503,14 +503,14 @@ def reading(path, error: type[Exception] = OutputError):
         f = open_run(path)
     except OSError as exc:
         raise error(f"run file {damage(path, exc)}") from None
-    except _READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise error(f"{path} is not a readable HDF5 run file ({_one_line(exc)})") from None
     try:
         with f:
             yield f
     except (error, OutputError):
         raise
-    except _READ_ERRORS as exc:
+    except READ_ERRORS as exc:
         raise error(f"cannot read run file {path}: {_one_line(exc)} (damaged or not a sphframe run)") \
             from None
 
