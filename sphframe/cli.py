@@ -4,20 +4,76 @@ Errors in the user's input (experiment, overrides, existing output, a refused re
 raised by plugin code while a run is built (PluginBuildError: the plugin, its distribution and the
 message) print one clear message and exit with status 2 (``run --debug`` and ``validate --debug``
 also print the traceback); a run that blows up or fills the disk prints the diagnostic and exits
-with status 3 (its output file keeps everything written so far); a run stopped by SIGTERM / SIGINT
-exits with 143 / 130 and says how to resume it.
+with status 3 (its output file keeps everything written so far); a command stopped by SIGTERM / SIGINT
+exits with 143 / 130 after one line (a run says how to resume it).  Both signals are caught from the
+first instruction on: a run stopped while it is built or compiled marks its run file ``interrupted``
+(or has written none yet).
 """
 from __future__ import annotations
 
-import argparse
-import json
+import os
+import signal
 import sys
-import textwrap
-import traceback
 
-from sphframe.experiment.config import ExperimentError, load_experiment
-from sphframe.studies.sweep import fmt_duration as _fmt_time
-from sphframe.experiment.presets import PRESETS
+from sphframe.errors import Interrupted
+
+
+def _stop_at_once(signum, frame):
+    raise Interrupted(f"interrupted by {signal.Signals(signum).name}", signum)
+
+
+def _catch_signals() -> dict:
+    """SIGTERM and SIGINT raise :class:`~sphframe.errors.Interrupted` from now on; the previous handlers."""
+    return {sig: signal.signal(sig, _stop_at_once) for sig in (signal.SIGTERM, signal.SIGINT)}
+
+
+def _interrupted(exc) -> int:
+    """One line for a command a signal stopped; its exit status, 128 + the signal."""
+    signum = getattr(exc, "signum", signal.SIGINT)  # a bare KeyboardInterrupt: Ctrl-C under other handlers
+    print(f"\ninterrupted by {signal.Signals(signum).name}; what was written so far is kept", file=sys.stderr)
+    return 128 + signum
+
+
+def _is_the_command() -> bool:
+    """This process is ``sphframe ...`` or ``python -m sphframe.cli`` (not a program importing the module,
+    nor a worker process it started)."""
+    if __name__ == "__main__":
+        return True
+    return os.path.basename(sys.argv[0] if sys.argv else "") == "sphframe" and not _in_a_child_process()
+
+
+def _in_a_child_process() -> bool:
+    """Started by multiprocessing (its name is set before the parent's main module is imported again;
+    ``parent_process()`` only after)."""
+    import multiprocessing
+
+    return multiprocessing.current_process().name != "MainProcess"
+
+
+def _is_a_worker_of_the_command() -> bool:
+    """This process was started by ``sphframe ...`` (a sweep's Dask worker, which imports the command's
+    main module first)."""
+    if __name__ == "__mp_main__":
+        return True
+    return os.path.basename(sys.argv[0] if sys.argv else "") == "sphframe" and _in_a_child_process()
+
+
+if _is_the_command():  # from its first instruction on: the imports below take most of a second
+    _catch_signals()
+elif _is_a_worker_of_the_command():  # Ctrl-C reaches the whole process group: the command stops its workers
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+try:
+    import argparse
+    import json
+    import textwrap
+    import threading
+    import traceback
+
+    from sphframe.experiment.config import ExperimentError, load_experiment
+    from sphframe.studies.sweep import fmt_duration as _fmt_time
+    from sphframe.experiment.presets import PRESETS
+except Interrupted as _exc:
+    sys.exit(_interrupted(_exc))
 
 
 def progress_line(info) -> str:
@@ -111,7 +167,7 @@ def _load(args):
 def cmd_run(args) -> int:
     from sphframe.run.checkpoint import check_resume
     from sphframe.run.output import DiskFull
-    from sphframe.run.simulation import RunInterrupted, Simulation, SimulationError, output_path_of
+    from sphframe.run.simulation import Simulation, SimulationError, output_path_of
 
     exp = _load(args)
     if args.resume:
@@ -136,9 +192,15 @@ def cmd_run(args) -> int:
     except DiskFull as exc:
         print(f"\nrun stopped: {exc}; output so far kept in {sim.output_path()} (status failed)", file=sys.stderr)
         return 3
-    except RunInterrupted as exc:
-        if exc.checkpoint is not None:
-            how = f"checkpoint {exc.checkpoint}; resume with: {_resume_command(args)}"
+    except Interrupted as exc:  # RunInterrupted, or a signal while the file was being opened
+        ckpt = getattr(exc, "checkpoint", None)
+        if sim.writer is None:
+            print(f"\n{exc}: no run file written yet", file=sys.stderr)
+            return 128 + exc.signum
+        if ckpt is not None:
+            how = f"checkpoint {ckpt}; resume with: {_resume_command(args)}"
+        elif exp.checkpoint is not None:
+            how = "no checkpoint yet: run it again (--overwrite)"
         else:
             how = "no checkpoint (add a `checkpoint:` section to make a run resumable)"
         print(f"\n{exc}: output so far kept in {sim.output_path()}; {how}", file=sys.stderr)
@@ -470,8 +532,62 @@ METHOD_HELP = ("the physics: a preset (" + ", ".join(PRESETS) + "; `sphframe pre
                "says, or label:path=value,... of one's own; --set lines go on top")
 
 
+def _shown(text: str) -> str:
+    return text if len(text) <= 40 else f"{text[:37]}... ({len(text):,} characters)"
+
+
+def _int(text: str) -> int:
+    """A whole number of the command line (``type=int``): at most MAX_INT_DIGITS digits, within 64 bits."""
+    from sphframe.limits import MAX_INT_DIGITS
+
+    digits = len(text.strip().lstrip("+-").replace("_", ""))
+    if digits > MAX_INT_DIGITS:
+        raise argparse.ArgumentTypeError(f"a number of {digits:,} digits: at most {MAX_INT_DIGITS} are allowed")
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {_shown(text)!r}") from None
+    if abs(value) > 2**63 - 1:
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is out of range (at most 2**63 - 1 in size)")
+    return value
+
+
+def _float(text: str) -> float:
+    """A number of the command line (``type=float``): finite (1e999 overflows to infinity: refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {_shown(text)!r}") from None
+    if value != value or value in (float("inf"), float("-inf")):
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is not a finite number")
+    return value
+
+
+def _int_within(low: int, high: int):
+    def parse(text: str) -> int:
+        value = _int(text)
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{value} is outside {low}..{high}")
+        return value
+
+    return parse
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (``error: sphframe run: argument --n1: ... (see sphframe run
+    --help)``, exit 2) and bounded numbers for ``type=int`` / ``type=float`` (:func:`_int`, :func:`_float`)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.register("type", int, _int)
+        self.register("type", float, _float)
+
+    def error(self, message):
+        self.exit(2, f"error: {self.prog}: {' '.join(message.split())} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="sphframe", description="SPH for coastal engineering")
+    p = _Parser(prog="sphframe", description="SPH for coastal engineering")
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run an experiment file",
                        description="Runs EXPERIMENT and writes its run file (HDF5).  Where the run file goes: "
@@ -572,7 +688,7 @@ def build_parser() -> argparse.ArgumentParser:
     rd.add_argument("--ylim", type=float, nargs=2, default=None, metavar=("MIN", "MAX"), help="view y range (m)")
     rd.add_argument("--vmin", type=float, default=None, help="colour scale minimum (m/s or Pa)")
     rd.add_argument("--vmax", type=float, default=None, help="colour scale maximum (m/s or Pa)")
-    rd.add_argument("--dpi", type=int, default=120, help="resolution (dots per inch)")
+    rd.add_argument("--dpi", type=_int_within(10, 1200), default=120, help="resolution (dots per inch, 10 to 1200)")
     rd.set_defaults(func=cmd_render)
     st = sub.add_parser("study", help="accuracy against cost over resolutions and methods (CSV + Pareto PNG)")
     st.add_argument("scene", choices=("dam_break", "still_water", "saville"))
@@ -658,6 +774,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """``sphframe ...``; SIGTERM and SIGINT raise :class:`~sphframe.errors.Interrupted` while it runs (a
+    run's own handlers take over while it steps), one line and exit 128 + signal; the previous handlers
+    return at the end."""
+    if threading.current_thread() is not threading.main_thread():  # (signals reach the main thread only)
+        return _main(argv)
+    previous = _catch_signals()
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:  # before a command's own handling: while its modules are imported
+        return _interrupted(exc)
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old if old is not None else signal.SIG_DFL)
+
+
+def _main(argv=None) -> int:
     from sphframe.analysis.plots import PlotError
     from sphframe.analysis.run import RunAnalysisError
     from sphframe.run.output import OutputError
@@ -684,9 +816,8 @@ def main(argv=None) -> int:
         text = str(exc).encode("utf-8", "backslashreplace").decode("utf-8")
         print(f"error: {text}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("\ninterrupted; output so far kept", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc)
 
 
 if __name__ == "__main__":  # pragma: no cover
