@@ -1,4 +1,4 @@
-"""Throughput of the paper's configuration (quadratic, laminar + SPS, repulsive walls,
+"""Throughput of a physics preset (default ``--method paper``: quadratic, laminar + SPS, repulsive walls,
 predictor-corrector, 2D) on the Koshizuka & Oka dam break, at several sizes and thread counts.
 
     python benchmarks/throughput.py                       # 20k, 80k, 320k fluid particles; 1 and 2 threads
@@ -26,18 +26,19 @@ ROOT = HERE.parent
 L = 0.146
 
 
-def child(n_fluid: int, threads: list[int], steps: int, blocks: int, extra: list[str]):
+def child(n_fluid: int, threads: list[int], steps: int, blocks: int, extra: list[str], method: str):
     t_import = time.perf_counter()
     import numba
     import numpy as np
 
     from sphframe.experiment.config import load_experiment
+    from sphframe.experiment.presets import Method
     from sphframe.run.simulation import Simulation
 
     dx = L / np.sqrt(n_fluid / 2.0)
     exp = load_experiment(ROOT / "examples" / "dam_break_2d.yaml",
-                          [f"dx={dx}", "time.end=10", "output.snapshots=false", "probes=[]",
-                           "time.max_steps=100000000"] + extra)
+                          Method.parse(method).overrides + [f"dx={dx}", "time.end=10", "output.snapshots=false",
+                                                            "probes=[]", "time.max_steps=100000000"] + extra)
     t0 = time.perf_counter()
     sim = Simulation(exp)
     t_build = time.perf_counter() - t0
@@ -90,23 +91,24 @@ def main():
     ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
     ap.add_argument("--steps", type=int, default=None, help="steps per timing block (default by size)")
     ap.add_argument("--blocks", type=int, default=5)
+    ap.add_argument("--method", default="paper", help="the physics preset (default: the paper's)")
     ap.add_argument("--set", action="append", default=[], help="experiment override, e.g. boundary.type=dynamic")
     ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--csv", default=str(HERE / "results" / "throughput.csv"))
     args = ap.parse_args()
     if args.child:
-        child(args.sizes[0], args.threads, args.steps, args.blocks, args.set)
+        child(args.sizes[0], args.threads, args.steps, args.blocks, args.set, args.method)
         return
     env = dict(os.environ, NUMBA_NUM_THREADS=str(max(args.threads)))
     print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores; "
-          f"python {platform.python_version()}; overrides {args.set or 'none'}")
+          f"python {platform.python_version()}; --method {args.method}; overrides {args.set or 'none'}")
     print(f"{'fluid':>9} {'total':>9} {'thr':>3} {'ms/step':>9} {'Mpart-steps/s':>14} {'first step s':>12} "
           f"{'spread':>7}  per step: neighbour lists / rates / integration (ms)")
     out_rows = []
     for n in args.sizes:
         steps = args.steps or max(5, int(4_000_000 / n))
         cmd = [sys.executable, __file__, "--child", "--sizes", str(n), "--steps", str(steps),
-               "--blocks", str(args.blocks), "--threads", *map(str, args.threads)]
+               "--blocks", str(args.blocks), "--method", args.method, "--threads", *map(str, args.threads)]
         for s in args.set:
             cmd += ["--set", s]
         res = subprocess.run(cmd, capture_output=True, text=True, env=env)
