@@ -217,8 +217,11 @@ def _no_stress(g00, g01, g02, g10, g11, g12, g20, g21, g22, rho):
 def _compose(kernel, viscosity, boundary, terms, ctx: BuildContext, fast_math: bool, disk_key: str,
              registry, threaded: bool = True) -> Physics:
     parts = _build_parts(kernel, viscosity, boundary, terms, ctx, registry)
-    parallel = _cached_njit(disk_key, parallel=threaded)
-    loops = _cached_njit(disk_key, parallel=threaded, fastmath=True) if fast_math else parallel
+    # numpy's error model: a division by zero gives inf or nan (caught by the time-step and blow-up
+    # checks) instead of a ZeroDivisionError raised from the loop -- a test and a branch per division
+    # gone: 1.11x on the paper's physics at 40k particles, bit-identical (docs/records/performance.md)
+    parallel = _cached_njit(disk_key, parallel=threaded, error_model="numpy")
+    loops = _cached_njit(disk_key, parallel=threaded, error_model="numpy", fastmath=True) if fast_math else parallel
     return Physics(rates=_make_rates(loops, parts, ctx), eos=_make_eos(parallel, ctx),
                    dt_limits=_make_dt_limits(parallel, ctx), shepard=_make_shepard(parallel, parts, ctx),
                    n_stress=parts.n_stress, n_vgrad=ctx.dim * ctx.dim if parts.lagged else 0, ctx=ctx,
