@@ -47,6 +47,7 @@ from __future__ import annotations
 
 import abc
 import math
+import stat
 import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -617,7 +618,10 @@ def read_signal_file(path) -> PaddleSignal:
     p = Path(path)
     label = f"wavemakers signal_file {str(path)!r}"
     try:
-        size = p.stat().st_size
+        st = p.stat()
+        if not stat.S_ISREG(st.st_mode):  # a folder, a FIFO (reading one would wait forever), a device
+            raise ExperimentError(f"{label}: not a regular file; give the path of a CSV file of t (s), X (m)")
+        size = st.st_size
         if size > MAX_SIGNAL_BYTES:
             raise ExperimentError(f"{label}: {size / 1e6:.0f} MB, more than {MAX_SIGNAL_BYTES / 1e6:.0f} MB")
         text = p.read_text()

@@ -281,6 +281,33 @@ def test_bad_signal_files_raise_an_error_naming_the_file(tmp_path, content, word
         assert w in msg, msg
 
 
+@pytest.mark.parametrize("kind", ["fifo", "folder"])
+def test_a_signal_file_that_is_not_a_regular_file_is_refused_without_reading_it(tmp_path, kind):
+    """A FIFO would block the read forever: it is refused at once, as a folder is, naming the file."""
+    import os
+    import threading
+
+    path = tmp_path / "lab_signal.csv"
+    if kind == "fifo":
+        os.mkfifo(path)
+    else:
+        path.mkdir()
+    wm = paddle("irregular_piston", signal_file=str(path))
+    outcome = {}
+
+    def build():
+        try:
+            wm.build(context())
+        except ExperimentError as exc:
+            outcome["msg"] = str(exc)
+
+    worker = threading.Thread(target=build, daemon=True)
+    worker.start()
+    worker.join(10.0)
+    assert not worker.is_alive(), "reading the signal file blocked"
+    assert "lab_signal.csv" in outcome["msg"] and "not a regular file" in outcome["msg"], outcome
+
+
 # ---- per-wave overtopping of irregular seas ----------------------------------------------------
 BOUNDS = np.array([10.0, 11.3, 13.1, 14.0, 15.6, 17.9, 19.0, 20.4, 22.2, 23.5, 25.0])  # 10 waves (s)
 PER_WAVE = np.array([0.0, 0.004, 0.0, 0.0, 0.021, 0.0, 0.0007, 0.0, 0.0, 0.0093])  # m^3/m
