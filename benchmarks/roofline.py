@@ -18,8 +18,9 @@ Three measurements, each with its method:
 * **Peak.**  cores x clock x SIMD lanes x 2 (fused multiply-add) x 2 (FMA units per core, the x86 cores
   of the last decade), lanes from the CPU flags (avx512f: 8 float64, avx/avx2: 4, else 2; float32
   twice that), the clock the largest "cpu MHz" of /proc/cpuinfo (a VM reports its nominal clock).
-  Whether the loop is vectorised is read from numba's assembly of the compiled rates: packed (``pd``/
-  ``ps``) against scalar (``sd``/``ss``) arithmetic instructions.
+  Whether the pair loop is vectorised is read from numba's assembly of the compiled rates: its square
+  root (the only one in the rates) packed (``sqrtpd``) or scalar (``sqrtsd``); the packed and scalar
+  arithmetic instructions of all the passes are counted beside it.
 
 Time only while nothing else runs on the machine.
 """
@@ -164,7 +165,8 @@ def rate(overrides: list[str], n_fluid: int, threads: int, repeats: int) -> dict
     asm = "\n".join(m.physics.rates.inspect_asm().values())
     arith = r"v?(?:add|sub|mul|div|sqrt|fmadd\w*|fmsub\w*|fnmadd\w*|fnmsub\w*)"
     return dict(seconds=float(np.median(times)), pairs=int(m._nnb[rows].sum()), n=m.state.n,
-                packed=len(re.findall(arith + r"p[ds]\s", asm)), scalar=len(re.findall(arith + r"s[ds]\s", asm)))
+                packed=len(re.findall(arith + r"p[ds]\s", asm)), scalar=len(re.findall(arith + r"s[ds]\s", asm)),
+                sqrt_packed=len(re.findall(r"sqrtp[ds]\s", asm)), sqrt_scalar=len(re.findall(r"sqrts[ds]\s", asm)))
 
 
 # ---- the peak -----------------------------------------------------------------------------------------
@@ -238,8 +240,9 @@ def main():
     print(f"roofline: the pair loop at {100 * achieved / p['peak64']:.1f} % of the float64 peak "
           f"({100 * achieved / (p['peak64'] * share):.1f} % of the {args.threads} threads' share), "
           f"{100 * achieved / p['peak32']:.1f} % of the float32 peak")
-    print(f"vectorised: {'yes' if t['packed'] else 'no'} ({t['packed']} packed and {t['scalar']} scalar "
-          f"floating-point arithmetic instructions in the compiled rates)")
+    print(f"pair loop vectorised: {'yes' if t['sqrt_packed'] else 'no'} (its square root, the only one in the "
+          f"rates, is {t['sqrt_packed']} packed / {t['sqrt_scalar']} scalar instructions; all passes: "
+          f"{t['packed']} packed and {t['scalar']} scalar floating-point arithmetic instructions)")
 
 
 if __name__ == "__main__":
