@@ -24,9 +24,10 @@
 # 0.93 / 0.87 / 0.83 at 3 / 5 / 7 m and the paper's physics (`--method paper`) 0.78 / 0.59 / 0.42
 # (docs/records/validation.md, "Beach and wall: the default physics", has every run).
 #
-# Resolution: dx = 0.025 m (h/24 at the paddle, H/dx = 4; 7,800 particles): 12-15 min on one thread
-# (shared 2-core machine, 2026-12-24).  Quick look, dx = 0.05 m (2,300 particles), 1-2.5 min on one
-# thread (67 s with the paper's physics, 132 s with h_factor 1.5):
+# Resolution: dx = 0.025 m (h/24 at the paddle, H/dx = 4; 8,838 particles, 6,198 fluid): 670 s on one
+# thread on a quiet machine, 1,454 s with the machine loaded 5-9 (2026-12-24).  Quick look, dx = 0.05 m
+# (2,834 particles): 1.00 / 0.89 / 0.84 / 0.89 of linear, 475 s on one thread under that load (67 s
+# with the paper's physics on a quieter machine):
 #   NUMBA_NUM_THREADS=1 sphframe run examples/beach_wall.yaml --set dx=0.05 -o beach_wall_quick.h5
 #   python validation/beach_wall.py beach_wall_quick.h5
 name: beach_wall
