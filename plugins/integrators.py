@@ -1,5 +1,7 @@
 """Time integrators: Monaghan's (1989) predictor-corrector (the paper's) and a symplectic
-(position-Verlet) scheme, both with the variable step of Monaghan & Kos (1999)."""
+(position-Verlet) scheme, both with the variable step of Monaghan & Kos (1999) and two force
+evaluations per step; and the Verlet scheme of Monaghan (1992) with a corrective step every N steps
+(DualSPHysics' default), one force evaluation per step."""
 from __future__ import annotations
 
 import math
@@ -80,22 +82,51 @@ def _symplectic_full_step(pos, vel, rho, pos_n, vel_n, rho_n, acc, drho, xsph, k
                 vel[d, i] = v_new
 
 
+@njit(parallel=True, cache=True)
+def _verlet_step(pos, vel, rho, vel_m1, rho_m1, acc, drho, xsph, kind, dt, span, corrective, wall_density,
+                 rho0, use_xsph):
+    """r^{n+1} = r^n + dt u^n + dt^2/2 a^n (u = v [+ the position terms]);
+    leapfrog: v^{n+1} = v^{n-1} + span a^n, rho^{n+1} = rho^{n-1} + span drho^n (span = t^{n+1} - t^{n-1});
+    corrective: v^{n+1} = v^n + dt a^n, rho^{n+1} = rho^n + dt drho^n.
+    (vel_m1, rho_m1) <- (v^n, rho^n); walls: density only, not below rho0."""
+    dim = pos.shape[0]
+    for i in prange(rho.shape[0]):
+        if kind[i] == FLUID:
+            for d in range(dim):
+                v = vel[d, i]
+                u = v
+                if use_xsph:
+                    u += xsph[d, i]
+                pos[d, i] += dt * u + 0.5 * dt * dt * acc[d, i]
+                if corrective:
+                    vel[d, i] = v + dt * acc[d, i]
+                else:
+                    vel[d, i] = vel_m1[d, i] + span * acc[d, i]
+                vel_m1[d, i] = v
+            r_n = rho[i]
+            if corrective:
+                rho[i] = r_n + dt * drho[i]
+            else:
+                rho[i] = rho_m1[i] + span * drho[i]
+            rho_m1[i] = r_n
+        elif wall_density:
+            r_n = rho[i]
+            if corrective:
+                r = r_n + dt * drho[i]
+            else:
+                r = rho_m1[i] + span * drho[i]
+            rho[i] = r if r > rho0 else rho0
+            rho_m1[i] = r_n
+
+
 class _StepConfig(PluginConfig):
     cfl: float = Field(0.2, gt=0.0, le=1.0, description="Courant number of the variable step (-)")
     dt_max: float | None = Field(None, gt=0.0, description="upper bound on the time step (s)")
     dt_min: float = Field(1e-9, gt=0.0, description="a step below this is reported as a blow-up (s)")
 
 
-class _TwoStage(Integrator):
-    """Shared variable-step logic; subclasses pick the full-step update kernel."""
-
-    full_step = None
-
-    def setup(self, sim):
-        dim, n = sim.state.pos.shape
-        self.pos_n = np.zeros((dim, n))
-        self.vel_n = np.zeros((dim, n))
-        self.rho_n = np.zeros(n)
+class _VariableStep(Integrator):
+    """The variable step of Monaghan & Kos (1999), from the rates of the last evaluation."""
 
     def time_step(self, sim) -> float:
         """dt = CFL min(min_a sqrt(h/|f_a|), min_a h/(c_a + max_b h|v_ab.r_ab|/(r_ab^2+eta^2)))."""
@@ -110,6 +141,18 @@ class _TwoStage(Integrator):
             sim.fail(f"time step {dt:.3g} s fell below dt_min = {self.config.dt_min:g} s "
                      f"(max |a| = {amax:.3g} m/s^2): the flow is blowing up")
         return dt
+
+
+class _TwoStage(_VariableStep):
+    """Two evaluations per step (t^n and the half step); subclasses pick the full-step update kernel."""
+
+    full_step = None
+
+    def setup(self, sim):
+        dim, n = sim.state.pos.shape
+        self.pos_n = np.zeros((dim, n))
+        self.vel_n = np.zeros((dim, n))
+        self.rho_n = np.zeros(n)
 
     def step(self, sim) -> float:
         s = sim.state
@@ -154,7 +197,69 @@ class Symplectic(_TwoStage):
     full_step = _symplectic_full_step
 
 
+class VerletConfig(_StepConfig):
+    type: Literal["verlet"] = "verlet"
+    corrective_every: int = Field(40, ge=1, description="take the corrective (Euler-like) step every N "
+                                  "steps, the first step included (steps; 1: every step)")
+
+
+class Verlet(_VariableStep):
+    """Verlet scheme of Monaghan (1992) as in DualSPHysics: ONE force evaluation per step, at t^n.
+
+    r^{n+1} = r^n + dt u^n + dt^2/2 a^n (u^n = v^n + the position terms, when there are),
+    v^{n+1} = v^{n-1} + (dt^{n-1} + dt^n) a^n, rho^{n+1} = rho^{n-1} + (dt^{n-1} + dt^n) drho^n;
+    every ``corrective_every`` steps (the first step included, where there is no v^{n-1}) the
+    corrective step v^{n+1} = v^n + dt a^n, rho^{n+1} = rho^n + dt drho^n couples the two leapfrog
+    chains again.  Variable step: the leapfrog increment spans t^{n+1} - t^{n-1} = dt^{n-1} + dt^n
+    (exact for a constant acceleration; DualSPHysics uses 2 dt^n, the same for a constant step).
+    dt^n comes from the rates of the one evaluation at t^n (Monaghan & Kos 1999, as the others).
+
+    Between steps it keeps v^{n-1}, rho^{n-1} (per particle: registered in ``sim.carried``, so the
+    memory sort permutes them with the state), dt^{n-1} and its step counter: a checkpoint saves them
+    all (the integrator's arrays and scalars).  A particle relocated by a pump restarts its chains
+    (v^{n-1} = v^n).  The settling phase's damping acts on the velocity after each step, so each
+    chain is damped every other step."""
+
+    type_name = "verlet"
+    Config = VerletConfig
+    evaluations_per_step = 1
+
+    def setup(self, sim):
+        dim, n = sim.state.pos.shape
+        self.vel_m1 = np.zeros((dim, n))
+        self.rho_m1 = np.zeros(n)
+        self.dt_m1 = 0.0  # the previous step (s)
+        self.count = 0  # steps taken
+        self.corrective_steps = 0  # of which corrective
+        self.corrective = False  # the last step was corrective
+        self._sim = sim
+        sim.carried += [self.vel_m1, self.rho_m1]
+        sim.on_relocated.append(self._relocated)
+
+    def _relocated(self, index):
+        """Particles moved by the scene (a pump) keep no history: v^{n-1} = v^n, rho^{n-1} = rho^n."""
+        s = self._sim.state
+        self.vel_m1[:, index] = s.vel[:, index]
+        self.rho_m1[index] = s.rho[index]
+
+    def step(self, sim) -> float:
+        s = sim.state
+        t = sim.time
+        sim.compute_rates()
+        dt = self.time_step(sim)
+        r = sim.rates
+        corrective = self.count % self.config.corrective_every == 0
+        _verlet_step(s.pos, s.vel, s.rho, self.vel_m1, self.rho_m1, r.acc, r.drho, r.xsph, s.kind, dt,
+                     self.dt_m1 + dt, corrective, sim.boundary.fluid_like, sim.ctx.rho0, sim.use_xsph)
+        sim.move_paddles(t + dt)
+        self.count += 1
+        self.corrective_steps += corrective
+        self.corrective = corrective
+        self.dt_m1 = dt
+        return dt
+
+
 @hookimpl
 def sphframe_register(registry):
-    for cls in (PredictorCorrector, Symplectic):
+    for cls in (PredictorCorrector, Symplectic, Verlet):
         registry.register(cls)

@@ -9,8 +9,9 @@ return pumps, the clock (``time``, ``step_count``, ``dt``, ``evaluations``), the
     [resort_every steps after the last sort, when the neighbour list is due anyway] bin particles
         by cell, permute all particle arrays into cell order
     paddle_feedback(): paddles with run-time state (AWAS) measure the run
-    integrator.step(model): dt from the rates; half step; move paddles; compute_rates(); full step;
-        move paddles.  compute_rates(): [once a particle has moved half the skin] bin_particles and
+    integrator.step(model): compute_rates(); dt from the rates; half step; move paddles;
+        compute_rates(); full step; move paddles (``verlet``: one compute_rates(), dt from it, one
+        update, move paddles; its v^{n-1}, rho^{n-1} are in ``carried``).  compute_rates(): [once a particle has moved half the skin] bin_particles and
         build_neighbour_list (pairs within support + skin) -> physics.rates (EoS, [SPS], pair loop)
     time += dt; [settling phase] kinetic damping; [every shepard_every steps] Shepard filter
     [every check_every steps] check(): NaN, density band, domain, wall crossings
@@ -197,6 +198,9 @@ class Model:
         self._start_clock()
         #: called with the memory indices of particles the scene moved (a pump): the probes' relocated
         self.on_relocated: list[Callable] = []
+        #: per-particle arrays a plugin keeps from step to step (the Verlet integrator's v^{n-1}, rho^{n-1}):
+        #: the memory sort permutes them with the state
+        self.carried: list[np.ndarray] = []
         with plugin_code(self.integrator, "setup", self.registry):
             self.integrator.setup(self)
         for k in self._feedback:
@@ -395,11 +399,12 @@ class Model:
 
     def sort_memory(self):
         """Permute every per-particle array into cell order (improves locality of the pair loop),
-        with the rates that carry over to the next evaluation (the lagged sub-particle stress)."""
+        with the rates that carry over to the next evaluation (the lagged sub-particle stress) and the
+        arrays plugins keep between steps (``carried``)."""
         self.bin()
         s = self.state
         carried = [self.rates.tau] if self.rates.tau.shape[0] else []
-        self._permuter.apply([getattr(s, name) for name in s.PER_PARTICLE] + carried, self._order)
+        self._permuter.apply([getattr(s, name) for name in s.PER_PARTICLE] + carried + self.carried, self._order)
         self._list_valid = False
         self._sorted_at = self.step_count
 
