@@ -119,7 +119,9 @@ def experiment(out, *sets):
     [],  # predictor-corrector, SPS with the lagged stress (the example's physics)
     ["integrator.type=symplectic"],
     ["integrator.type=symplectic", "viscosity.lagged_stress=false", "shepard_every=7"],
-], ids=["pc-sps-lagged", "symplectic-sps-lagged", "symplectic-sps-shepard"])
+    # v^{n-1}, rho^{n-1}, dt^{n-1} and the step counter (the first step after the cut is a leapfrog one)
+    ["integrator.type=verlet", "integrator.corrective_every=5"],
+], ids=["pc-sps-lagged", "symplectic-sps-lagged", "symplectic-sps-shepard", "verlet-sps-lagged"])
 def test_restore_then_continue_is_bit_for_bit(tmp_path, sets):
     ref, cut = tmp_path / "ref.h5", tmp_path / "cut.h5"
     Simulation(experiment(ref, *sets)).run()
@@ -129,6 +131,8 @@ def test_restore_then_continue_is_bit_for_bit(tmp_path, sets):
         assert f.attrs["status"] == "failed" and len(f["snapshots"]) == 4
     with h5py.File(checkpoint_path(cut)) as c:
         assert c.attrs["n_snapshots"] == 2 and 0.01 <= c.attrs["time"] < 0.0101  # before the one at 0.01
+        if "integrator.type=verlet" in sets:  # resumed on a leapfrog step, which reads v^{n-1}, rho^{n-1}
+            assert json.loads(c["integrator"].attrs["scalars"])["count"] % 5 != 0
     sim = Simulation(experiment(cut, *sets))
     result = sim.run(resume=True)
     assert result.status == "completed"
