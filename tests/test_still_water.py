@@ -177,3 +177,39 @@ def test_lost_particles_can_be_removed_instead_of_stopping(tmp_path):
     sim.state.pos[1, np.flatnonzero(sim.state.kind == 0)[-1]] = 5.0
     with pytest.raises(SimulationError, match=r"1 fluid particles removed.*stability.max_lost_fraction"):
         sim.run()
+
+
+def test_the_verlet_integrator_keeps_the_tank_still(tmp_path):
+    """One force evaluation per step (integrator verlet, a corrective step every 40) holds the tank of
+    the `dynamic-ddt` case above to the same bounds, on a coarser lattice (dx = 0.025 m, 192 fluid
+    particles, 3 s: a few seconds).  Measured 2026-12-24: pressure L2 1.8 % (predictor-corrector 1.4 %),
+    late/early kinetic energy 0.08 (0.09), at half the evaluations (docs/records/validation.md)."""
+    dx = 0.025
+    out = tmp_path / "verlet.h5"
+    exp = make_experiment(
+        name="still_water", preset="paper", dx=dx, sound_speed_coefficient=10.0, shepard_every=30,
+        scene=[{"type": "tank", "lower": [0, 0], "upper": [WIDTH, 1.5 * DEPTH]},
+               {"type": "fluid_block", "lower": [0, 0], "upper": [WIDTH, DEPTH]}],
+        boundary={"type": "dynamic"}, density_diffusion=0.1, viscosity={"type": "artificial", "alpha": 0.1},
+        integrator={"type": "verlet"}, probes=[{"type": "energy", "interval": 0.05}],
+        time={"end": 3.0, "output_interval": 3.0}, output={"path": str(out)})
+    sim = Simulation(exp)
+    result = sim.run()
+    assert result.status == "completed" and sim.evaluations == sim.step_count
+    s = sim.state
+    f = s.kind == 0
+    x, y = s.pos[0, f], s.pos[1, f]
+    p = sim.pressure()[f]
+    surface = y.max() + 0.5 * dx
+    ref = sim.ctx.rho0 * 9.81 * (surface - y)
+    k = sim.ctx.support
+    inner = (x > k) & (x < WIDTH - k) & (y > k) & (y < surface - k)
+    l2 = np.sqrt(np.mean((p[inner] - ref[inner]) ** 2) / np.mean(ref[inner] ** 2))
+    assert inner.sum() > 60
+    assert l2 < 0.05, f"pressure L2 error {l2:.3f}"
+    assert abs(surface - DEPTH) < dx
+    t, ke = read_probe(out, "energy")[1][:, :2].T
+    early, late = ke[t <= 0.6].max(), ke[t >= 2.5].mean()
+    assert early > 0.0 and late < 0.25 * early, f"KE {late:.3g} late vs {early:.3g} early"
+    assert np.sqrt(2 * late / s.mass[f].sum()) < 0.01 * np.sqrt(9.81 * DEPTH)
+    assert (x > 0).all() and (x < WIDTH).all() and (y > 0).all() and not sim.rates.flags.any()
