@@ -84,7 +84,8 @@ def main():
         hs = np.concatenate(hs) if hs else np.array([])
         ratios.append(float(hs.mean() / height) if hs.size else float("nan"))
     print(f"h/dx = {args.res}, {args.paddle}, {args.set}: {sim.state.n} particles, {wall:.0f} s wall "
-          f"({numba.get_num_threads()} thread(s))")
+          f"({numba.get_num_threads()} thread(s)); {sim.step_count} steps, {sim.evaluations} force evaluations "
+          f"({sim.evaluations / sim.time:.0f} per simulated s)")
     print("x / L     " + "  ".join(f"{f:6.2f}" for f in args.gauges))
     print("H / H_lin " + "  ".join(f"{r:6.3f}" for r in ratios))
 
