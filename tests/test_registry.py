@@ -15,7 +15,7 @@ def test_builtins_come_from_the_sphframe_distribution(registry):
     for family, names in {"kernel": {"quadratic", "cubic_spline", "wendland_c2"},
                           "viscosity": {"artificial", "laminar", "sps"},
                           "boundary": {"repulsive", "dynamic"},
-                          "integrator": {"predictor_corrector", "symplectic"}}.items():
+                          "integrator": {"predictor_corrector", "symplectic", "verlet"}}.items():
         assert names <= set(registry.names(family))
         for n in names:
             assert registry.plugins[family][n].source.startswith("sphframe ")
