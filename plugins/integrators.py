@@ -200,7 +200,9 @@ class Symplectic(_TwoStage):
 class VerletConfig(_StepConfig):
     type: Literal["verlet"] = "verlet"
     corrective_every: int = Field(40, ge=1, description="take the corrective (Euler-like) step every N "
-                                  "steps, the first step included (steps; 1: every step)")
+                                  "steps, the first step included (steps; 1: every step; 40, "
+                                  "DualSPHysics' default, held to cfl 0.2 in the measured cases, cfl 0.3 "
+                                  "needed 20 or fewer)")
 
 
 class Verlet(_VariableStep):
@@ -213,6 +215,9 @@ class Verlet(_VariableStep):
     chains again.  Variable step: the leapfrog increment spans t^{n+1} - t^{n-1} = dt^{n-1} + dt^n
     (exact for a constant acceleration; DualSPHysics uses 2 dt^n, the same for a constant step).
     dt^n comes from the rates of the one evaluation at t^n (Monaghan & Kos 1999, as the others).
+    Its stable Courant number is lower than the two-stage schemes': with the corrective step every 40
+    steps the still tank and the flat flume blew up at cfl 0.25-0.3 and held at 0.2; every 20 steps
+    they held at 0.3 (docs/records/validation.md, "One force evaluation per step").
 
     Between steps it keeps v^{n-1}, rho^{n-1} (per particle: registered in ``sim.carried``, so the
     memory sort permutes them with the state), dt^{n-1} and its step counter: a checkpoint saves them
