@@ -55,6 +55,15 @@ _ALL = [
            "linear shoaling at 0.8 / 3 / 5 / 7 m at dx 0.025 m (recommended: 1.00 / 0.93 / 0.87 / 0.83); "
            "dam-break front 10.2 % RMS; a still tank stays in 3 s (with 3 wall layers it leaked); not yet "
            "run through the whole test suite as the default"),
+    Preset("recommended_verlet", _RECOMMENDED + ("integrator.type=verlet", "integrator.cfl=0.2",
+                                                 "integrator.corrective_every=40"),
+           "recommended with the Verlet integrator (one force evaluation per step, a corrective step every "
+           "40 steps, CFL 0.2): half the force evaluations per simulated second",
+           "docs/records/validation.md, 'One force evaluation per step: the Verlet integrator': against the "
+           "predictor-corrector at CFL 0.2, still tank pressure L2 1.28 % (1.18 %), dam-break front 11.5 % "
+           "RMS (11.4 %), flat flume H/H_linear 0.94 at 1 L (0.95, PC at CFL 0.3), Saville configuration 1 "
+           "mu 45.4e-3 at dx 0.1 m (46.7e-3 recorded); unstable at CFL 0.25-0.3 with a corrective step every "
+           "40 steps (every 20 held at 0.3)"),
     Preset("recommended_kgc", _RECOMMENDED + _KGC,
            "recommended + the kernel gradient correction of the pressure force",
            "docs/irregular.md: an irregular sea keeps 92-93 % of Hm0 from 0.5 to 1.5 Lp at Hm0/dx = 10 "
