@@ -33,6 +33,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 import time
 import types
 from pathlib import Path
@@ -194,6 +195,8 @@ def _child(what: str, args) -> dict:
     env = dict(os.environ, NUMBA_NUM_THREADS=str(args.threads))
     if what == "count":
         env["NUMBA_DISABLE_JIT"] = "1"
+    else:  # compiled afresh, so that numba has the assembly to read (a loop loaded from the cache has none)
+        env["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="sphframe-roofline-")
     cmd = [sys.executable, __file__, "--child", what, "--size", str(args.size), "--threads", str(args.threads),
            "--repeats", str(args.repeats), "--method", args.method]
     for s in args.set:
