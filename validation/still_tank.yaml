@@ -1,6 +1,6 @@
 # The still tank of tests/test_still_water.py (0.4 m wide, water 0.3 m deep, dx = 0.0125 m: 768 fluid
-# particles, c0 = 10 sqrt(gH), Shepard filter every 30 steps, 3 s, no settling phase) on the default
-# physics (`recommended`) with the test's artificial viscosity (alpha = 0.1; laminar + SPS leaves the
+# particles, c0 = 10 sqrt(gH), Shepard filter every 30 steps, 3 s, no settling phase) on the
+# `recommended` preset with the test's artificial viscosity (alpha = 0.1; laminar + SPS leaves the
 # lattice-relaxation currents undamped).  Check the last snapshot with validation/still_tank_check.py:
 #   NUMBA_NUM_THREADS=1 sphframe run validation/still_tank.yaml -o tank.h5 [--set integrator.type=verlet]
 #   python validation/still_tank_check.py tank.h5

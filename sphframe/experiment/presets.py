@@ -64,6 +64,15 @@ _ALL = [
            "RMS (11.4 %), flat flume H/H_linear 0.94 at 1 L (0.95, PC at CFL 0.3), Saville configuration 1 "
            "mu 45.4e-3 at dx 0.1 m (46.7e-3 recorded); unstable at CFL 0.25-0.3 with a corrective step every "
            "40 steps (every 20 held at 0.3)"),
+    Preset("fast", _RECOMMENDED + ("integrator.type=verlet", "integrator.cfl=0.3", "integrator.corrective_every=20",
+                                   "fast_math=true"),
+           "recommended with the one-evaluation Verlet integrator at CFL 0.3 (a corrective step every 20 "
+           "steps, with which CFL 0.3 held) and the pair loop compiled with fast-math: the cheapest per "
+           "simulated second measured",
+           "docs/records/performance.md, 'A fast preset': 0.37x the wall time per wave period of case 3.1 "
+           "(dx 0.05 m) of the paper's physics in the code of aa990d6; against `recommended`: dam-break front "
+           "11.4 % RMS (11.4 %), flat-flume H/H_linear at 1 L 0.938 (0.945), still-tank pressure L2 1.23 % "
+           "(1.18 %)"),
     Preset("recommended_kgc", _RECOMMENDED + _KGC,
            "recommended + the kernel gradient correction of the pressure force",
            "docs/irregular.md: an irregular sea keeps 92-93 % of Hm0 from 0.5 to 1.5 Lp at Hm0/dx = 10 "
