@@ -15,20 +15,33 @@ import os
 import signal
 import sys
 
-from sphframe.errors import Interrupted
+from sphframe.errors import Interrupted, note_signal, pending_signal
 
 
 def _stop_at_once(signum, frame):
+    note_signal(signum)  # kept should the raise land where ctypes swallows it (a callback from LLVM)
     raise Interrupted(f"interrupted by {signal.Signals(signum).name}", signum)
+
+
+def _quiet_swallowed_interrupts(unraisable):
+    """sys.unraisablehook: an Interrupted swallowed by a ctypes callback is not printed (the signal is
+    pending and acted on at the next step or at the command's end); anything else as Python prints it."""
+    if isinstance(unraisable.exc_value, Interrupted):
+        return
+    sys.__unraisablehook__(unraisable)
 
 
 def _catch_signals() -> dict:
     """SIGTERM and SIGINT raise :class:`~sphframe.errors.Interrupted` from now on; the previous handlers."""
+    sys.unraisablehook = _quiet_swallowed_interrupts
     return {sig: signal.signal(sig, _stop_at_once) for sig in (signal.SIGTERM, signal.SIGINT)}
 
 
 def _interrupted(exc) -> int:
     """One line for a command a signal stopped; its exit status, 128 + the signal."""
+    from sphframe.errors import clear_signal
+
+    clear_signal()
     signum = getattr(exc, "signum", signal.SIGINT)  # a bare KeyboardInterrupt: Ctrl-C under other handlers
     print(f"\ninterrupted by {signal.Signals(signum).name}; what was written so far is kept", file=sys.stderr)
     return 128 + signum
@@ -781,7 +794,11 @@ def main(argv=None) -> int:
         return _main(argv)
     previous = _catch_signals()
     try:
-        return _main(argv)
+        status = _main(argv)
+        signum = pending_signal()
+        if signum is not None and status == 0:  # a signal whose raise was swallowed (in compiled code)
+            return _interrupted(Interrupted("", signum))
+        return status
     except KeyboardInterrupt as exc:  # before a command's own handling: while its modules are imported
         return _interrupted(exc)
     finally:

@@ -19,6 +19,25 @@ class SetupWarning(UserWarning):
     higher than its depth can carry); ``sphframe run`` prints it as one ``warning: ...`` line."""
 
 
+#: the last SIGTERM / SIGINT a handler of sphframe's raised Interrupted for (None: none): a raise that
+#: lands in a callback from compiled code (LLVM's object cache, while a loop compiles) is swallowed by
+#: ctypes, so the raising handlers note the signal here first and the run checks it at its next step
+#: boundary, the command at its end (:func:`note_signal`, :func:`pending_signal`)
+_PENDING: list = [None]
+
+
+def note_signal(signum: int) -> None:
+    _PENDING[0] = signum
+
+
+def pending_signal() -> int | None:
+    return _PENDING[0]
+
+
+def clear_signal() -> None:
+    _PENDING[0] = None
+
+
 class Interrupted(KeyboardInterrupt):
     """SIGTERM or SIGINT stopped sphframe (``signum``: the signal).  ``sphframe ...`` raises it from
     its first instruction on (so that a run being built or compiled stops at once, its file, if it

@@ -336,6 +336,41 @@ def test_a_signal_during_start_up_is_one_line_and_an_interrupted_file(tmp_path, 
             assert f.attrs["status"] == "interrupted", dict(f.attrs)
 
 
+def test_a_signal_whose_raise_compiled_code_swallowed_still_stops_the_run(tmp_path, capsys):
+    """A raise from a signal handler that lands in a ctypes callback (LLVM's object cache while a loop
+    compiles) is swallowed and printed as 'Exception ignored': the signal stays pending, the run stops on
+    it (here: pending before the run starts), nothing is printed for the swallowed raise, and the
+    command exits 128 + signal with one line."""
+    import ctypes
+
+    from sphframe.cli import _quiet_swallowed_interrupts
+    from sphframe.errors import Interrupted, clear_signal, note_signal, pending_signal
+
+    previous_hook = sys.unraisablehook
+    sys.unraisablehook = _quiet_swallowed_interrupts
+    try:
+        @ctypes.CFUNCTYPE(None)
+        def callback():  # what LLVM's notify callback does when the handler raises inside it
+            note_signal(signal.SIGTERM)
+            raise Interrupted("interrupted by SIGTERM", signal.SIGTERM)
+
+        callback()  # swallowed by ctypes
+    finally:
+        sys.unraisablehook = previous_hook
+    assert "Exception ignored" not in capsys.readouterr().err
+    assert pending_signal() == signal.SIGTERM
+    out = tmp_path / "swallowed.h5"
+    try:
+        code = main(["run", str(DAM), "-q", *[a for s in SETS for a in ("--set", s)], "-o", str(out)])
+    finally:
+        clear_signal()
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 128 + signal.SIGTERM and len(err) == 1 and "SIGTERM" in err[0], err
+    with h5py.File(out) as f:
+        assert f.attrs["status"] == "interrupted"
+    assert pending_signal() is None
+
+
 # ---- Ctrl-C on a sweep ----------------------------------------------------------------------------------------
 def test_ctrl_c_on_a_sweep_stops_its_cluster_in_seconds_and_keeps_the_finished_points(tmp_path):
     """SIGINT to the sweep's process group (what a terminal's Ctrl-C sends) once the first of 200 points

@@ -95,6 +95,18 @@ class Stability(_Model):
                                      "failed run whose message is the warning")
 
 
+class Perturbation(_Model):
+    """A reproducible random displacement of the initial fluid lattice, for ensembles of runs that differ
+    only by it (``sphframe sweep --grid perturbation.seed=1,2,3,4,5``): each fluid particle moves by a
+    uniform random amount in [-fraction dx, fraction dx] along each axis, drawn from numpy's default
+    generator with ``seed``.  Seed 0 is the unperturbed lattice, bit for bit."""
+
+    seed: int = Field(0, ge=0, le=2**63 - 1, description="random seed (-); 0 = no perturbation")
+    fraction: float = Field(0.05, gt=0.0, le=0.25, description="largest displacement along each axis, as a "
+                            "fraction of dx (-); at most 0.25, so that the fluid keeps at least dx/4 from the "
+                            "walls it starts dx/2 from")
+
+
 class Relaxation(_Model):
     """Initial settling by kinetic damping: for t < duration, fluid velocities are multiplied by
     exp(-dt / time_scale) after every step, so the particles find their equilibrium next to the
@@ -194,6 +206,8 @@ _BASE_FIELDS: dict[str, Any] = dict(
     scene=(list[SceneItem], Field(min_length=1, description=f"geometry primitives (at most {_MAX})")),
     time=(TimeSettings, Field(description="run length and output interval")),
     relaxation=(Relaxation, Field(default_factory=Relaxation, description="initial settling phase")),
+    perturbation=(Perturbation, Field(default_factory=Perturbation, description="random displacement of the "
+                  "initial fluid lattice, for ensembles (default none)")),
     stability=(Stability, Field(default_factory=Stability, description="blow-up detection")),
     output=(Output, Field(default_factory=Output, description="HDF5 output")),
     checkpoint=(Checkpoint | None, Field(None, description="restart files for --resume (default off)")),

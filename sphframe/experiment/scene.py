@@ -179,6 +179,9 @@ def build_particles(exp, boundary, wavemakers, ctx):
             paddle_lines.append((wm, np.asarray(wm.rest_polyline(ctx), float)))
     fluid_pos, surf, fluid_vel = fluid_lattice(exp, polylines + [(-1, pl, False) for _, pl in paddle_lines], dx)
     nf = fluid_pos.shape[1]
+    if exp.perturbation.seed:  # an ensemble member: the lattice displaced (seed 0: untouched, bit for bit)
+        shake = exp.perturbation.fraction * dx
+        fluid_pos = fluid_pos + np.random.default_rng(exp.perturbation.seed).uniform(-shake, shake, fluid_pos.shape)
     parts = []
     fl = ParticleArrays.empty(dim, nf)
     fl.pos[:] = fluid_pos

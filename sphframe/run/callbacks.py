@@ -36,7 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from sphframe.core.particles import LOST
-from sphframe.errors import Interrupted
+from sphframe.errors import Interrupted, clear_signal, note_signal, pending_signal
 from sphframe.run.checkpoint import checkpoint_path
 from sphframe.run.monitor import advice, crossed_levels
 
@@ -175,15 +175,22 @@ class SignalStop(Callback):
             return
         first_step = sim.step_count
         resumed_from = checkpoint_path(sim.writer.path) if resumed and sim.writer is not None else None
+        early = pending_signal()  # a signal in the build whose raise compiled code swallowed
+        if early is not None:
+            clear_signal()
+            raise RunInterrupted(f"interrupted by {signal.Signals(early).name} while the run was built, at "
+                                 f"t = {sim.time:.6g} s", signum=early, checkpoint=resumed_from)
 
         def handler(signum, frame):
             name = signal.Signals(signum).name
-            if self.signum is not None:
+            again = self.signum is not None
+            self.signum = signum  # acted on at the next step boundary, should a raise below be swallowed
+            note_signal(signum)
+            if again:
                 raise RunInterrupted(f"stopped at once by a second {name} at t = {sim.time:.6g} s", signum=signum)
             if sim.step_count == first_step:
                 raise RunInterrupted(f"interrupted by {name} before the first step was done (while compiling), at "
                                      f"t = {sim.time:.6g} s", signum=signum, checkpoint=resumed_from)
-            self.signum = signum
 
         self._previous = {sig: signal.getsignal(sig) for sig in (signal.SIGTERM, signal.SIGINT)}
         for sig in self._previous:
@@ -204,6 +211,7 @@ class SignalStop(Callback):
         for sig, old in self._previous.items():
             signal.signal(sig, old if old is not None else signal.SIG_DFL)
         self._previous = {}
+        clear_signal()  # acted on: the run stopped (or had ended) with it
 
 
 class Progress(Callback):
