@@ -160,6 +160,38 @@ SigmaOverMu = _variant(_Overtopping, _OvertoppingConfig, "sigma_over_mu", "Coeff
                        "of the per-wave overtopping (-).", attribute="cv")
 
 
+class MeanDischargeConfig(MetricConfig):
+    type: Literal["q_window"] = "q_window"
+    probe: str | None = Field(None, description="overtopping probe; default the only one of the run")
+    t_start: float = Field(ge=0.0, description="start of the window (s): after the first waves have reached "
+                           "the structure")
+    t_end: float | None = Field(None, gt=0.0, description="end of the window (s); default the record's end")
+
+
+class MeanDischarge(Metric):
+    """Mean overtopping discharge q = [V(t_end) - V(t_start)] / (t_end - t_start) over a time window, from
+    the overtopping probe's cumulative volume: the q of an irregular sea, whose waves n1..n2 the regular-wave
+    metrics cannot count (m^3/s per m)."""
+
+    type_name = "q_window"
+    Config = MeanDischargeConfig
+    unit = "m^3/s/m"
+
+    def compute(self, run):
+        from sphframe.analysis.overtopping import mean_discharge
+
+        c = self.config
+        pr = _probe(run, c.probe, "overtopping")
+        t = pr.t
+        if t.size < 2:
+            raise MetricUnavailable(f"{pr.name}: fewer than 2 samples")
+        end = float(t[-1]) if c.t_end is None else c.t_end
+        if end > t[-1] + 1e-9 or not end > c.t_start or c.t_start < t[0] - 1e-9:
+            raise MetricUnavailable(f"{pr.name}: the window {c.t_start:g}..{end:g} s is not inside the record "
+                                    f"({t[0]:g}..{t[-1]:g} s)")
+        return mean_discharge(t, pr.column("cumulative_volume"), c.t_start, end)
+
+
 # ---- probes --------------------------------------------------------------------------------------
 class _GaugeColumnConfig(MetricConfig):
     column: str = Field(description="the gauge's column, e.g. eta_x6 (m)")
@@ -389,7 +421,7 @@ DensityNoise = _variant(_Outcome, _OutcomeConfig, "density_noise", "Largest RMS 
                         "neighbourhood mean) / rho0 over the snapshots (-).", attribute="max_noise")
 
 
-METRICS = (WallTime, CompileTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, GaugeHeight, GaugeHarmonic, MaxPressure, FrontRms,
+METRICS = (WallTime, CompileTime, Lost, Steps, Mu, Q, Sigma, SigmaOverMu, MeanDischarge, GaugeHeight, GaugeHarmonic, MaxPressure, FrontRms,
            HydrostaticError, Outcome, MinPairDistance, DensityNoise)
 
 
