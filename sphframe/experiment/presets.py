@@ -72,7 +72,7 @@ _ALL = [
            "docs/records/performance.md, 'A fast preset': 0.37x the wall time per wave period of case 3.1 "
            "(dx 0.05 m) of the paper's physics in the code of aa990d6; against `recommended`: dam-break front "
            "11.4 % RMS (11.4 %), flat-flume H/H_linear at 1 L 0.938 (0.945), still-tank pressure L2 1.23 % "
-           "(1.18 %), Saville configuration 1 mu 45.4e-3 at dx 0.1 m (46.7e-3), with one density warning "
+           "(1.18 %), Saville configuration 1 mu 45.4e-3 at dx 0.1 m (45.4e-3 the same day), with one density warning "
            "(0.095) there: CFL 0.3 is near the scheme's edge"),
     Preset("recommended_kgc", _RECOMMENDED + _KGC,
            "recommended + the kernel gradient correction of the pressure force",
