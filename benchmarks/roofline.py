@@ -239,7 +239,7 @@ def main():
           f"{achieved:.2f} GFLOP/s")
     print(f"peak: {p['cores']} cores x {p['ghz']:.2f} GHz x {p['lanes64']} float64 lanes ({p['simd']}) x "
           f"{2 if p['fma'] else 1} (FMA) x 2 units = {p['peak64']:.0f} GFLOP/s float64, {p['peak32']:.0f} float32")
-    share = p["cores"] and args.threads / p["cores"]
+    share = min(args.threads, p["cores"]) / p["cores"]  # of the peak, the cores the threads can use
     print(f"roofline: the pair loop at {100 * achieved / p['peak64']:.1f} % of the float64 peak "
           f"({100 * achieved / (p['peak64'] * share):.1f} % of the {args.threads} threads' share), "
           f"{100 * achieved / p['peak32']:.1f} % of the float32 peak")

@@ -47,7 +47,6 @@ from __future__ import annotations
 
 import abc
 import math
-import stat
 import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -59,6 +58,7 @@ from pydantic import Field, model_validator
 
 from sphframe.analysis import linear
 from sphframe.errors import ExperimentError, SetupWarning
+from sphframe.experiment.files import read_regular_text
 from sphframe.interfaces import PluginConfig, Wavemaker
 from sphframe.limits import MAX_SAMPLES
 from sphframe.registry import hookimpl
@@ -615,21 +615,8 @@ def read_signal_file(path) -> PaddleSignal:
     ``#`` comments and one header line allowed; further columns ignored).  Raises ExperimentError
     naming the file and the fault: missing or unreadable, too large, a row that is not two numbers,
     fewer than 2 rows, times not strictly increasing or negative, values not finite."""
-    p = Path(path)
     label = f"wavemakers signal_file {str(path)!r}"
-    try:
-        st = p.stat()
-        if not stat.S_ISREG(st.st_mode):  # a folder, a FIFO (reading one would wait forever), a device
-            raise ExperimentError(f"{label}: not a regular file; give the path of a CSV file of t (s), X (m)")
-        size = st.st_size
-        if size > MAX_SIGNAL_BYTES:
-            raise ExperimentError(f"{label}: {size / 1e6:.0f} MB, more than {MAX_SIGNAL_BYTES / 1e6:.0f} MB")
-        text = p.read_text()
-    except ExperimentError:
-        raise
-    except (OSError, UnicodeDecodeError) as exc:
-        reason = getattr(exc, "strerror", None) or str(exc)
-        raise ExperimentError(f"{label}: cannot read it ({reason})") from None
+    text = read_regular_text(Path(path), "wavemakers signal_file", MAX_SIGNAL_BYTES, "a CSV file of t (s), X (m)")
     rows, header_seen = [], False
     for lineno, line in enumerate(text.splitlines(), 1):
         s = line.split("#", 1)[0].strip()

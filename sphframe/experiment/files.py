@@ -204,9 +204,15 @@ _KINDS = ((stat.S_ISFIFO, "a FIFO (named pipe)"), (stat.S_ISCHR, "a character de
 
 
 def _read_text(path: Path, what: str = "experiment file") -> str:
-    """The file's text: a regular file (a FIFO would block the read forever, a device never end), at
-    most MAX_FILE_BYTES, UTF-8; every OSError becomes an ExperimentError.  The file is opened without
-    blocking and checked with fstat, so a FIFO is refused at once and not waited on."""
+    """An experiment file's text (:func:`read_regular_text` within MAX_FILE_BYTES)."""
+    return read_regular_text(path, what, MAX_FILE_BYTES, "a .yaml or .toml file")
+
+
+def read_regular_text(path, what: str, max_bytes: int, kind_hint: str) -> str:
+    """The text of the file ``what`` at ``path``: a regular file (a FIFO would block the read forever, a
+    device never end), at most ``max_bytes``, UTF-8; every fault is one ExperimentError naming the file
+    (``kind_hint`` says what the file should be).  The file is opened without blocking and checked with
+    fstat, so a FIFO is refused at once and not waited on."""
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except OSError as exc:
@@ -216,17 +222,17 @@ def _read_text(path: Path, what: str = "experiment file") -> str:
         if not stat.S_ISREG(mode):
             kind = next((name for test, name in _KINDS if test(mode)), "not a regular file")
             raise ExperimentError(f"{path} is {kind}, not a regular file: give the {what} itself "
-                                  f"(a .yaml or .toml file)")
+                                  f"({kind_hint})")
         os.set_blocking(fd, True)
         with os.fdopen(fd, "rb", closefd=False) as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
+            raw = f.read(max_bytes + 1)
     except OSError as exc:
         raise ExperimentError(f"cannot read {what} {path}: {exc.strerror or exc}") from None
     finally:
         os.close(fd)
-    if len(raw) > MAX_FILE_BYTES:
-        raise ExperimentError(f"{path} is larger than {MAX_FILE_BYTES:,} bytes, the limit for an experiment "
-                              f"file: is it the right file? ({_LIMITS})")
+    if len(raw) > max_bytes:
+        raise ExperimentError(f"{path} is larger than {max_bytes:,} bytes, the limit for a {what}: is it the "
+                              f"right file? ({_LIMITS})")
     try:
         return raw.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
